@@ -442,7 +442,8 @@ def xdia(config: str = typer.Option("backward", "--config", metavar="backward|fo
                                       help="an updated design shipped with the package: "
                                            "--updated frequency (GVT frequencies only, "
                                            "flutter predicted) or --updated flutter (tunnel "
-                                           "flutter speed in the objective); alone: flutter"),
+                                           "flutter speed in the objective); alone: flutter "
+                                           "(--wing shell: frequency, its only design)"),
          design: str = typer.Argument(None, metavar="[frequency|flutter]",
                                       callback=choice("frequency", "flutter"),
                                       help="the design --updated applies", show_default=False),

@@ -131,11 +131,17 @@ def test_update_info_of_both_designs():
     f = update_info("frequency")
     assert f.flutter_is_target is False and len(f.objective) == 3
     assert f.to_dict()["design"] == "frequency"
+    # the shell level: one design, frequency-only (the document's first updating run)
+    assert design_name(True, "shell") == "frequency"
+    s = update_info(True, "shell")
+    assert s.study == "xdia_shell_update_frequency.yaml" and s.flutter_is_target is False
+    assert [t["kind"] for t in s.objective] == ["frequency"] * 3
+    assert set(s.variables) == {"t_upper_web", "t_vertical_webs", "t_side_flanges"}
 
 
 @pytest.mark.parametrize("args, msg", [
     (("backward", "sideways", False), "updated design must be one of flutter, frequency"),
-    (("backward", "frequency", False, None, "shell"), "updated designs are of the stick"),
+    (("backward", "flutter", False, None, "shell"), "the shell level has no 'flutter' design"),
     (("backward", False, False, None, "plate"), "wing fidelity must be one of stick, shell"),
 ])
 def test_bad_design_or_wing_is_a_clear_error(args, msg, capsys):
@@ -169,7 +175,9 @@ def test_comparison_rows_of_the_shell_level():
            "mass": {"total": 59.42, "cg": [-0.779, 0.0, 0.077],
                     "inertia_cg": ref["model"]["inertia_kgm2"]},
            "crossings": [{"direction": "onset", "kind": "flutter", "velocity": 33.7,
-                          "frequency_hz": 6.72}]}
+                          "frequency_hz": 6.72}],
+           "inertia_bound": {"document_sum_m_y2": 12.855, "fuselage_mass": 53.9,
+                             "fuselage_half_width": 0.29, "bound": 8.12}}
     f = [0.3, 1.2, 2.5, 3.3, 5.589, 6.851, 6.867]
     rows = {r["quantity"]: r for r in comparison_rows(doc, f, "backward", "shell", None)}
     plate = rows["mode 6 torsion, anti-symmetric / plate model"]

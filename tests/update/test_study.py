@@ -128,3 +128,8 @@ def test_builtin_model_reference_needs_the_callers_builder():
         load_model("goland:wing", builtin=model_from_ref)
     with pytest.raises(ModelError, match="config must be one of"):
         load_model("xdia:sideways", builtin=model_from_ref)
+    # the shell level (omega spar in CQUAD4): "xdia:<config>:shell"
+    shell = load_model("xdia:forward:Shell", builtin=model_from_ref)
+    assert any(type(e).__name__ == "Cshell" for e in shell.elements.values())
+    with pytest.raises(ModelError, match="unknown built-in model 'xdia:backward:plate'"):
+        load_model("xdia:backward:plate", builtin=model_from_ref)

@@ -45,10 +45,11 @@ def test_twelve_gvt_modes_between_10_and_50_hz(pairing, gvt):
 
 
 def test_described_gvt_modes_follow_the_correlation_tables(ref_correlation):
-    # table 3.6 pairs GVT modes 1-5, 7, 8 with stick modes; table 4.7 adds 6 and 9: every GVT
-    # mode the document pairs carries a description, the others (10-17) none
+    # table 3.6 pairs GVT modes 1-5, 7, 8 with stick modes; table 4.7 adds 6 and 9, table 4.11
+    # (the updated plate model) 12: every GVT mode the document pairs carries a description,
+    # the others (10, 11, 13-17) none
     assert set(ref_correlation) <= set(GVT_DESCRIPTIONS)
-    assert set(GVT_DESCRIPTIONS) == set(range(1, 10))
+    assert set(GVT_DESCRIPTIONS) == {*range(1, 10), 12}
 
 
 @pytest.fixture(scope="module")

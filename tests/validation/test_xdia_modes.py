@@ -77,6 +77,25 @@ def test_full_inertia_with_match_inertia(ref):
     np.testing.assert_allclose(m.inertia_cg, I, rtol=1e-6, atol=1e-6)
 
 
+@pytest.mark.parametrize("semi_span", [1.10, 1.40])
+def test_document_roll_inertia_exceeds_what_its_masses_allow(ref, semi_span):
+    # sec. 4.1.2's tensor needs sum m y^2 = (Ixx + Izz - Iyy) / 2 = 12.855 kg m^2 (y_CG = 0).
+    # The wings, ailerons, pods (table 4.4: half-wing 1.33 kg; pod 0.5 + 0.2 kg) and the tail
+    # give at most their roll inertia, the remaining 53.9 kg at most 53.9 kg x (0.29 m)^2 at the
+    # wing root station (table 3.2): 8.1 kg m^2 with the estimated semi-span 1.10 m, 9.9 at
+    # the top of its range (1.40 m, geometry_estimates.yaml).  The document's Ixx and Izz are
+    # therefore not reachable with its own masses and planform: the 5 % of issue 17 cannot be
+    # met by any physical model (match_inertia forces them with a lumped roll inertia).
+    from flutterlab.examples.xdia.inertia import document_lateral_moment, lateral_moment_bound
+
+    I = ref["model"]["inertia_kgm2"]
+    assert document_lateral_moment(I) == pytest.approx(0.5 * (14.52 + 73.09 - 61.90), abs=1e-12)
+    b = lateral_moment_bound(build_xdia("backward", XdiaParams(semi_span=semi_span)), I,
+                             ref["model"]["mass_total_kg"], 0.29)
+    assert b.components_mass == pytest.approx(2 * (1.33 + 0.7) + 1.44, abs=0.05)
+    assert not b.reachable and b.bound < 0.8 * b.document
+
+
 def test_rigid_suspension_modes(modes, ref):
     # table 2.2 modes 1-4 (0.307, 1.209, 2.497, 3.348 Hz) are the suspension modes: all four in
     # 0.2-4 Hz and within 3 % of the table (lateral, roll, yaw, fore-aft springs)

@@ -193,7 +193,12 @@ class XdiaParams:
     antisymmetric wing bending falls to 5.7 Hz, between the symmetric bending and the torsions,
     which contradicts the document's modal tables (tables 2.2, 2.3, 4.5: one bending, then the
     two torsions; antisymmetric bending described as mode 14, near 14 Hz, in sec. 4.1.3).  The
-    nominal Ixx and Izz are therefore about 4 and 65 kg m^2 instead of 14.52 and 73.09.
+    nominal Ixx and Izz are therefore about 4 and 65 kg m^2 instead of 14.52 and 73.09.  No
+    physical mass distribution reaches them: the tensor needs sum m y^2 = (Ixx + Izz - Iyy) / 2
+    = 12.86 kg m^2, and the document's wing and pod masses with the whole fuselage mass at the
+    wing root station give at most 8.1 (9.9 at the largest estimated span;
+    :mod:`flutterlab.examples.xdia.inertia`): the lumped roll inertia of ``match_inertia`` is no
+    body's of the fuselage's width.
     """
 
     # --- geometry (wing) ------------------------------------------------------------
@@ -1807,20 +1812,23 @@ def build_xdia(config: str = "backward", params: XdiaParams | None = None) -> Mo
 
 def model_from_ref(ref: str) -> Model:
     """The built-in model a study file names as ``"xdia:<config>"`` (``xdia:backward``,
-    ``xdia:forward``, any letter case): the resolver that ``flutterlab update`` gives
-    :func:`flutterlab.update.study.load_model` (``builtin=``).
+    ``xdia:forward``, any letter case; ``"xdia:<config>:shell"``: the shell level): the
+    resolver that ``flutterlab update`` gives :func:`flutterlab.update.study.load_model`
+    (``builtin=``).
 
     Raises
     ------
     ModelError
         Another built-in name, or an unknown configuration.
     """
-    name, _, config = str(ref).partition(":")
-    if name.strip().lower() != "xdia":
+    name, _, rest = str(ref).partition(":")
+    config, _, wing = rest.partition(":")
+    wing = wing.strip().lower() or "stick"
+    if name.strip().lower() != "xdia" or wing not in ("stick", "shell"):
         raise ModelError(f"unknown built-in model {ref!r} (known: "
-                         f"{', '.join('xdia:' + c for c in CONFIGS)})", card="STUDY",
-                         field="model")
-    return build_xdia(config.strip().lower())
+                         f"{', '.join('xdia:' + c for c in CONFIGS)}, each also with "
+                         "':shell', the shell level)", card="STUDY", field="model")
+    return build_xdia(config.strip().lower(), XdiaParams(wing_fidelity=wing))
 
 
 def xdia_layout() -> dict:

@@ -20,15 +20,20 @@ model, else ``{"design": "frequency" | "flutter", "objective": [...], "flutter_i
 with the GVT modes of table 3.4 / 3.3 by frequency and description,
 :func:`~flutterlab.examples.xdia.gvt_pairing.pair_gvt`; its table follows the COMPARISON
 table in the text output), ``pod_aero`` (``state``, the pod bodies' ``model`` and, when on,
-the flutter onset with and without them and the change), ``parameters`` (nominal model only)
-and ``reference`` (the document's figures).
+the flutter onset with and without them and the change), ``inertia_bound`` (the lateral second
+moment the document's inertia tensor needs against the most the model's masses allow,
+:func:`~flutterlab.examples.xdia.inertia.lateral_moment_bound`), ``parameters`` (nominal model
+only) and ``reference`` (the document's figures).
 
 ``--updated frequency`` applies the frequency-only design (GVT frequencies in the objective, no
 flutter term: its flutter speed is a prediction), ``--updated flutter`` the flutter-targeted
 one (the tunnel's 41.5 m/s in the objective: its flutter speed is calibrated); ``--updated``
 alone means ``flutter`` (:data:`~flutterlab.examples.xdia.updated.DEFAULT_DESIGN`), the design
-that the other X-DIA commands use.  Both designs are of the stick model; ``--wing shell`` (the
-omega spar in CQUAD4 and the solid CHEXA clamp, sec. 4.1.1) is the nominal shell model.
+that the other X-DIA commands use.  Both designs are of the stick model.  ``--wing shell`` (the
+omega spar in CQUAD4 and the solid CHEXA clamp, sec. 4.1.1) is the nominal shell model;
+``--wing shell --updated [frequency]`` its frequency-only design (the document's first
+updating run, sec. 4.3.3: the spar's wall thicknesses;
+:data:`~flutterlab.examples.xdia.updated.SHELL_DESIGNS`).
 """
 
 from __future__ import annotations
@@ -47,6 +52,7 @@ from flutterlab.examples.xdia.builder import (
     load_reference,
 )
 from flutterlab.examples.xdia.gvt_pairing import format_gvt_pairing, pair_gvt
+from flutterlab.examples.xdia.inertia import lateral_moment_bound
 from flutterlab.examples.xdia.updated import build_updated, design_name, update_info
 from flutterlab.io.results import json_default
 from flutterlab.model import Model
@@ -101,18 +107,14 @@ def xdia_report(config: str = "backward", updated: bool | str = False,
     if wing not in WINGS:
         raise ModelError(f"the wing fidelity must be one of {', '.join(WINGS)}, got {wing!r}",
                          field="--wing")
-    design = design_name(updated)
-    if design is not None and wing != "stick":
-        raise ModelError(f"the updated designs are of the stick model; --updated {design} "
-                         f"with --wing {wing} has no design (run --wing {wing} without "
-                         "--updated for the nominal shell model)", field="--wing")
+    design = design_name(updated, wing)
     pod_aero = str(pod_aero).strip().lower()
     if pod_aero not in ("on", "off"):
         raise ModelError(f"--pod-aero must be on or off, got {pod_aero!r}", field="--pod-aero")
     params = XdiaParams(wing_fidelity=wing, pod_aero=pod_aero)
     if design is not None:
         model = build_updated(config, design, params)
-        info = update_info(design)
+        info = update_info(design, wing)
     else:
         model = build_xdia(config, params)
         info = None
@@ -150,6 +152,9 @@ def xdia_report(config: str = "backward", updated: bool | str = False,
                       "fig. 4.7, sec. 2.4, 3.1.2, 7.2.1"},
     }
     doc["pod_aero"] = _pod_aero_change(doc, config, design, params, modes)
+    doc["inertia_bound"] = lateral_moment_bound(
+        model, ref["model"]["inertia_kgm2"], ref["model"]["mass_total_kg"],
+        params.wing_root_y).to_dict()
     doc["comparison"] = comparison_rows(doc, modes.freq_hz, config, wing, info)
     pairing = pair_gvt(model, modes, config)
     doc["gvt_pairing"] = pairing.to_dict()
@@ -237,9 +242,13 @@ def comparison_rows(doc: dict, freq_hz, config: str, wing: str, info) -> list[di
         if name in ("Iyy", "Ixz"):
             st, basis = "calibrated", built
         else:
-            st, basis = "prediction", ("not matched (XdiaParams.match_inertia=False: a roll "
-                                       "inertia that large at the wing station contradicts "
-                                       "the modal tables)")
+            b = doc["inertia_bound"]
+            st, basis = "prediction", (
+                "unreachable with the document's masses: its tensor needs sum m y^2 = "
+                f"(Ixx + Izz - Iyy) / 2 = {b['document_sum_m_y2']:.2f} kg m^2, the wings, "
+                f"pods and tail (table 4.4) with all {b['fuselage_mass']:.1f} kg of the rest "
+                f"at the wing root station |y| = {b['fuselage_half_width']:g} m give at most "
+                f"{b['bound']:.2f} (flutterlab.examples.xdia.inertia)")
         rows.append(_row(f"{name} about the CG", float(inertia[i][j]), float(iref[i][j]),
                          "kg m^2", st, basis, "sec. 4.1.2"))
     gvt = load_gvt(config)["freq_hz"]
@@ -422,13 +431,16 @@ def xdia_command(config: str = "backward", updated: bool | str = False, as_json:
         what = " (nominal model" + wing_txt + ")"
     else:
         obj = ", ".join(f"{t['name']} {t['target']:g} {t['units']}" for t in upd["objective"])
-        what = (f" (updated model, design '{upd['design']}'"
+        what = (f" (updated model, design '{upd['design']}'" + wing_txt
                 + (": --updated alone means this one" if updated is True else "") + ")")
     typer.echo(f"X-DIA demonstrator, pod sliding mass {config}{what}")
     if upd is not None:
         typer.echo(f"update study {upd['study']}: objective {obj}; the flutter speed is "
                    + ("a TARGET (calibrated)" if upd["flutter_is_target"] else
                       "NOT a target (a prediction)"))
+    elif doc["wing"] == "shell":
+        typer.echo("updated design: --updated frequency (the spar's wall thicknesses on the GVT "
+                   "frequencies only, the document's first updating run: flutter predicted)")
     else:
         typer.echo("updated designs: --updated frequency (GVT frequencies only: flutter "
                    "predicted), --updated flutter (tunnel flutter speed in the objective: "

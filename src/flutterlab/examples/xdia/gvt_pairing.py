@@ -4,10 +4,12 @@ The reference document (``shared/spec/000_9bc9668ea5b11ab1.txt``) lists 17 defor
 per pod configuration in 5-50 Hz (tables 3.3 / 3.4, roving impact test, PolyMAX) but gives no
 mode shapes in numbers, so no cross-MAC with the test can be made here (the document's own
 cross-MACs, figs. 3.10 / 4.8, are pictures).  What it does give is a *description* of GVT modes
-1-9: its correlation tables pair them with modes of its stick model (table 3.6) and of its plate
-model (table 4.7), and sec. 2.3.2 / 4.1.3 describe those modes.  :data:`GVT_DESCRIPTIONS` holds
-these descriptions with their sources; GVT modes 10-17 have none and are paired by frequency
-only.
+1-9 and 12: its correlation tables pair them with modes of its stick model (table 3.6), of its
+plate model (table 4.7) and of its updated plate model (table 4.11, which describes "the
+numerical and GVT modal shapes" of each pair), and sec. 2.3.2 / 4.1.3 describe those modes.
+:data:`GVT_DESCRIPTIONS` holds these descriptions with their sources (where two tables describe
+a GVT mode differently, a model mode may pair with either description); GVT modes 10, 11 and
+13-17 have none and are paired by frequency only.
 
 Method (:func:`pair_gvt`)
 -------------------------
@@ -75,8 +77,8 @@ TAGS = {
 #: mode -> (description, tags, source).  ``wing_*:S`` / ``:A`` require that symmetry.
 GVT_DESCRIPTIONS: dict[int, tuple[str, tuple[str, ...], str]] = {
     1: ("first wing bending, symmetric", ("wing_bending:S",),
-        "table 3.6 (stick mode 1 = table 2.2 mode 5, sec. 2.3.2) and table 4.7 (plate mode "
-        "5, sec. 4.1.3)"),
+        "table 3.6 (stick mode 1 = table 2.2 mode 5, sec. 2.3.2), table 4.7 (plate mode "
+        "5, sec. 4.1.3) and table 4.11 (1-1)"),
     2: ("wing torsion, anti-symmetric", ("wing_torsion:A",),
         "tables 3.6 / 4.7 (stick / plate mode 6: first anti-symmetric torsion, sec. 2.3.2, "
         "4.1.3)"),
@@ -85,18 +87,28 @@ GVT_DESCRIPTIONS: dict[int, tuple[str, tuple[str, ...], str]] = {
     4: ("tail bending", ("tailplane_bending", "fin_bending"),
         "table 3.6 (stick mode 10, 8.94 Hz); sec. 4.1.3 describes the plate's modes 8 / 10 "
         "as fin bending / tailplane bending (the stick's are not described)"),
-    5: ("fin torsion", ("tail_fore_aft",),
+    5: ("fin torsion; tail + pod twist", ("tail_fore_aft",),
         "table 4.7 (plate mode 9: 'tail vertical plane torsional mode', sec. 4.1.3); table "
-        "3.6 (stick mode 9)"),
-    6: ("tailplane bending + wing in-plane", ("tailplane_bending", "wing_inplane"),
-        "table 4.7 (plate mode 11, sec. 4.1.3)"),
+        "3.6 (stick mode 9); table 4.11 (5-5: 'tail movement plus pod twist')"),
+    6: ("tailplane bending + wing in-plane/twist",
+        ("tailplane_bending", "wing_inplane", "wing_torsion:S"),
+        "table 4.7 (plate mode 11, sec. 4.1.3); table 4.11 (6-7: 'symmetrical tail bending "
+        "plus wing twist with a prevalence of pod movement')"),
     7: ("bending of wing, tailplane and fuselage",
         ("wing_bending", "tailplane_bending", "fuselage"),
-        "table 4.7 (plate mode 12, sec. 4.1.3); table 3.6 (stick mode 13)"),
-    8: ("tailplane bending + wing tip", ("tailplane_bending",),
-        "table 4.7 (plate mode 15, sec. 4.1.3); table 3.6 (stick mode 14)"),
-    9: ("wing and tailplane in-plane", ("wing_inplane", "tail_fore_aft"),
-        "table 4.7 (plate mode 13, sec. 4.1.3)"),
+        "table 4.7 (plate mode 12, sec. 4.1.3); table 3.6 (stick mode 13); table 4.11 (7-8: "
+        "'bending of wing and horizontal tail')"),
+    8: ("tailplane bending + wing tip", ("tailplane_bending", "wing_bending"),
+        "table 4.7 (plate mode 15, sec. 4.1.3); table 3.6 (stick mode 14); table 4.11 (8-11: "
+        "'bending of wing (light) and horizontal tail')"),
+    9: ("wing, tailplane in-plane; A bending",
+        ("wing_inplane", "tail_fore_aft", "wing_bending:A"),
+        "table 4.7 (plate mode 13, sec. 4.1.3: in-plane); table 4.11 (9-9, the updated plate "
+        "model: 'anti-symmetric bending of wing and horizontal tail'; sec. 4.1.2: the z-only "
+        "sensors see in-plane and out-of-plane bending alike)"),
+    12: ("wing torsion + some tailplane", ("wing_torsion",),
+         "table 4.11 (12-14, the updated plate model's mode 14 at 20.65 Hz: 'torsional wing "
+         "with slight contribution from horizontal tail')"),
 }
 
 _LABELS = {"wing_bending": "wing bending", "wing_torsion": "wing torsion",
@@ -439,7 +451,8 @@ def format_gvt_pairing(p: GvtPairing) -> str:
     """The pairing as a text table (``flutterlab xdia``'s COMPARISON output)."""
     lines = [f"GVT PAIRING ({p.table}, {GVT_FILES[p.config]}): model modes paired one-to-one "
              f"with the GVT modes by frequency (within {100 * p.window:.0f} %) and, for GVT "
-             "modes 1-9, the document's description (tables 3.6 / 4.7, sec. 4.1.3); MAC: none "
+             "modes it describes (1-9, 12), the document's description (tables 3.6 / 4.7 / 4.11, "
+             "sec. 4.1.3); MAC: none "
              "(no GVT shapes shipped)",
              f"{'GVT':>3s} {'f GVT':>7s} {'model':>5s} {'f model':>8s} {'err %':>7s}  "
              f"{'GVT mode (document)':40s} model mode (kinetic energy)"]

@@ -14,7 +14,15 @@
 ``xdia_updated_params.yaml`` (:class:`~flutterlab.examples.xdia.XdiaParams` values), when
 shipped, replaces the flutter-targeted design.  A design is a file saved by ``flutterlab
 update``; the element ids are the same in both pod configurations, so one design serves both.
-The designs are of the stick model (``wing_fidelity="stick"``).
+The designs above are of the stick model (``wing_fidelity="stick"``).  The shell level
+(``wing_fidelity="shell"``) has one, :data:`SHELL_DESIGNS`:
+
+``"frequency"`` (issue 17; ``--wing shell --updated`` alone)
+    ``xdia_shell_update_frequency.yaml`` -> ``xdia_shell_updated_frequency_design.yaml``: the
+    document's first updating run as it made it (sec. 4.3.3, table 4.8: the omega spar's three
+    wall thicknesses, a mass-preserving density law, the GVT frequencies), the model its
+    control design and tunnel simulation used (sec. 4.4).  Frequencies calibrated, flutter
+    predicted.
 """
 
 from __future__ import annotations
@@ -27,20 +35,25 @@ from flutterlab.examples.xdia.builder import XdiaParams, build_xdia
 from flutterlab.model import Model
 
 __all__ = ["build_updated", "update_info", "design_name", "UpdateInfo", "DESIGNS", "DEFAULT_DESIGN",
-           "UPDATED_PARAMS", "UPDATED_DESIGN", "FREQUENCY_DESIGN", "FREQUENCY_STUDY",
-           "FLUTTER_STUDY"]
+           "SHELL_DESIGNS", "UPDATED_PARAMS", "UPDATED_DESIGN", "FREQUENCY_DESIGN",
+           "FREQUENCY_STUDY", "FLUTTER_STUDY", "SHELL_FREQUENCY_STUDY", "SHELL_FREQUENCY_DESIGN"]
 
 UPDATED_PARAMS = "xdia_updated_params.yaml"
 UPDATED_DESIGN = "xdia_updated_design.yaml"
 FLUTTER_STUDY = "xdia_update_study.yaml"
 FREQUENCY_DESIGN = "xdia_updated_frequency_design.yaml"
 FREQUENCY_STUDY = "xdia_update_frequency.yaml"
+SHELL_FREQUENCY_STUDY = "xdia_shell_update_frequency.yaml"
+SHELL_FREQUENCY_DESIGN = "xdia_shell_updated_frequency_design.yaml"
 
 #: design name -> (study file, design file)
 DESIGNS = {"flutter": (FLUTTER_STUDY, UPDATED_DESIGN),
            "frequency": (FREQUENCY_STUDY, FREQUENCY_DESIGN)}
 #: what ``--updated`` alone (``updated=True``) means
 DEFAULT_DESIGN = "flutter"
+#: the shell level's designs (``wing_fidelity="shell"``); ``--updated`` alone: its only one
+SHELL_DESIGNS = {"frequency": (SHELL_FREQUENCY_STUDY, SHELL_FREQUENCY_DESIGN)}
+_BY_WING = {"stick": (DESIGNS, DEFAULT_DESIGN), "shell": (SHELL_DESIGNS, "frequency")}
 
 
 @dataclass(frozen=True)
@@ -71,23 +84,38 @@ def _data_dir() -> Path:
     return Path(str(resources.files("flutterlab.examples.xdia").joinpath("data")))
 
 
-def design_name(updated: bool | str | None) -> str | None:
-    """``None`` / ``False``: the nominal model; ``True``: :data:`DEFAULT_DESIGN`; a name of
-    :data:`DESIGNS` (any letter case).  Raises :class:`ModelError` for another value."""
+def _wing_designs(wing: str) -> tuple[dict, str]:
+    w = str(wing).strip().lower()
+    if w not in _BY_WING:
+        raise ModelError(f"the wing fidelity must be one of {', '.join(_BY_WING)}, got "
+                         f"{wing!r}", field="--wing")
+    return _BY_WING[w]
+
+
+def design_name(updated: bool | str | None, wing: str = "stick") -> str | None:
+    """``None`` / ``False``: the nominal model; ``True``: the default design of the ``wing``
+    level (:data:`DEFAULT_DESIGN` for the stick, ``"frequency"`` for the shell); a name of
+    :data:`DESIGNS` / :data:`SHELL_DESIGNS` (any letter case).  Raises :class:`ModelError` for
+    another value or a design the wing level does not have."""
+    designs, default = _wing_designs(wing)
     if updated is None or updated is False:
         return None
     if updated is True:
-        return DEFAULT_DESIGN
+        return default
     name = str(updated).strip().lower()
     if name not in DESIGNS:
         raise ModelError(f"the updated design must be one of {', '.join(DESIGNS)}, got "
                          f"{updated!r}", field="--updated")
+    if name not in designs:
+        raise ModelError(f"the {wing} level has no {name!r} design (it has: "
+                         f"{', '.join(designs)}); the flutter-targeted update is of the stick "
+                         "model", field="--updated")
     return name
 
 
-def _files(design: str) -> tuple[Path, Path]:
+def _files(design: str, wing: str = "stick") -> tuple[Path, Path]:
     d = _data_dir()
-    study, dfile = DESIGNS[design]
+    study, dfile = _wing_designs(wing)[0][design]
     return d / study, d / dfile
 
 
@@ -100,23 +128,25 @@ def build_updated(config: str = "backward", design: bool | str = DEFAULT_DESIGN,
     config : {"backward", "forward"}
         Pod sliding-mass position.
     design : {"flutter", "frequency"}
-        Which update study's design (``True``: :data:`DEFAULT_DESIGN`).
+        Which update study's design (``True``: the wing level's default, :func:`design_name`).
     params : XdiaParams, optional
         The nominal parameters the design is applied to (default: :class:`XdiaParams`); the
-        design's variables override theirs.  Used for switches the update did not touch, e.g.
-        ``pod_aero``.
+        design's variables override theirs.  Their ``wing_fidelity`` picks the stick's designs
+        or the shell's; the other switches the update did not touch, e.g. ``pod_aero``, are
+        kept.
 
     Raises
     ------
     ModelError
         An unknown design, no such design shipped (yet), or it does not fit the model.
     """
-    name = design_name(design) or DEFAULT_DESIGN
+    base = XdiaParams() if params is None else params
+    wing = base.wing_fidelity
+    name = design_name(design, wing) or design_name(True, wing)
     d = _data_dir()
     params_file = d / UPDATED_PARAMS
-    _, dfile = _files(name)
-    base = XdiaParams() if params is None else params
-    if name == "flutter" and params_file.is_file():
+    study, dfile = _files(name, wing)
+    if wing == "stick" and name == "flutter" and params_file.is_file():
         return build_xdia(config, XdiaParams.from_yaml(params_file).replace(
             pod_aero=base.pod_aero))
     if dfile.is_file():
@@ -124,21 +154,21 @@ def build_updated(config: str = "backward", design: bool | str = DEFAULT_DESIGN,
 
         model = build_xdia(config, base)
         model = apply_design(model, load_design(dfile))
-        model.source += f" updated ({name})"
+        model.source += f" updated ({name}{', shell' if wing == 'shell' else ''})"
         return model
-    raise ModelError(f"no updated X-DIA model ({name}) is shipped in {d} ("
-                     + (f"{UPDATED_PARAMS} or " if name == "flutter" else "")
-                     + f"{dfile.name}, produced by the update study {DESIGNS[name][0]}); run "
+    raise ModelError(f"no updated X-DIA model ({name}, {wing} level) is shipped in {d} ("
+                     + (f"{UPDATED_PARAMS} or " if (wing, name) == ("stick", "flutter") else "")
+                     + f"{dfile.name}, produced by the update study {study.name}); run "
                      "without --updated for the nominal model", field="--updated")
 
 
-def update_info(design: bool | str = DEFAULT_DESIGN) -> UpdateInfo:
+def update_info(design: bool | str = DEFAULT_DESIGN, wing: str = "stick") -> UpdateInfo:
     """The objective of a shipped design's update study (:class:`UpdateInfo`): which numbers
     were targets (calibrated) and whether the flutter speed was one of them."""
     from flutterlab.update import load_design, load_study
 
-    name = design_name(design) or DEFAULT_DESIGN
-    spath, dpath = _files(name)
+    name = design_name(design, wing) or design_name(True, wing)
+    spath, dpath = _files(name, wing)
     study = load_study(spath)
     terms = [{"name": t.name, "kind": "frequency", "target": float(t.frequency_hz),
               "units": "Hz", "mode": t.mode} for t in study.targets]
