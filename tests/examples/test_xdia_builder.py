@@ -93,7 +93,11 @@ def test_geometry_parameters_are_the_estimates_file():
     assert list(p.vt_root_le) == g["vertical_tail"]["root_station"]["value"]
     assert list(p.ht_root_le) == g["horizontal_tail"]["root_station"]["value"]
     assert 2 * p.ht_semi_span == g["horizontal_tail"]["span"]["value"]
-    assert p.fuselage_x[1] - p.fuselage_x[0] == pytest.approx(g["fuselage"]["length"]["value"])
+    # the fuselage: the estimate's 2.5 m with the nose moved 0.18 m forward, so that the balance
+    # masses can carry the pitch inertia (PARAM_STATUS["fuselage_x"]: nose at x <= -1.33 m)
+    assert p.fuselage_x[1] - p.fuselage_x[0] == pytest.approx(
+        g["fuselage"]["length"]["value"] + 0.18)
+    assert "pitch inertia" in PARAM_STATUS["fuselage_x"][1]
 
 
 def test_mean_aerodynamic_chord_is_the_reference_chord():

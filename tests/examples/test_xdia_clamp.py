@@ -114,7 +114,7 @@ def test_clamp_cards(solid, side):
 
 def test_clamp_geometry(solid):
     # right semi-clamp: on the swept spar axis from |y| = inner_end_y (its end section)
-    # to the root station (grid 300), a 50 x 23.4 mm section (the spar's 40 x 10 mm
+    # to the root station (grid 300), a 35.5 x 25.4 mm section (the spar's 25.5 x 12 mm
     # mid-surface section + the flange / upper-web skins + 5 mm walls)
     d = _clamp_estimates()
     grids, _ = _clamp_parts(solid, +1)
@@ -132,9 +132,11 @@ def test_clamp_geometry(solid):
     ec /= np.linalg.norm(ec)
     en = np.cross(ec, es)
     width, height = np.ptp(sec @ ec), np.ptp(sec @ en)
-    assert width == pytest.approx(0.040 + 2 * d["wall_thickness"], rel=1e-12)
-    assert height == pytest.approx(0.010 + 0.5 * (3.2e-3 + 3.6e-3) + 2 * d["wall_thickness"],
-                                   rel=1e-12)
+    p = XdiaParams()
+    assert width == pytest.approx(p.spar_web_width + 2 * p.spar_flange_width
+                                  + 2 * d["wall_thickness"], rel=1e-12)
+    assert height == pytest.approx(p.spar_web_height + 0.5 * (3.2e-3 + 3.6e-3)
+                                   + 2 * d["wall_thickness"], rel=1e-12)
 
 
 @pytest.mark.parametrize("side", [+1, -1])

@@ -43,11 +43,11 @@ def test_gain_one_is_the_nominal_and_gain_zero_the_open_loop(lqg45):
     # same flutter_onset result, a flag and NaN, not a number
     assert ref.point is None and nom.status == 1 and np.isnan(nom.velocity)
     assert nom.message == ref.message and base.nominal.message == ref.message
-    # at 150 % gain it flutters in the range: the same call on the same plants, equal up to
-    # rounding (1e-12 relative)
-    ch = dataclasses.replace(design.chain, gain_scale=1.5)
+    # at 250 % gain it flutters in the range (near 56 m/s, a 25 Hz mode): the same call on the
+    # same plants, equal up to rounding (1e-12 relative)
+    ch = dataclasses.replace(design.chain, gain_scale=2.5)
     ref = flutter_onset(fam, feedback_law(ch, design.sys), base.v_lo, base.v_hi)
-    hi = closed_loop_sample(base, gain=1.5)
+    hi = closed_loop_sample(base, gain=2.5)
     assert ref.point is not None and hi.status == 0
     assert hi.velocity == pytest.approx(ref.point.velocity, rel=1e-12)
     assert hi.frequency_hz == pytest.approx(ref.point.frequency_hz, rel=1e-12)

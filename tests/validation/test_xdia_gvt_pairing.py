@@ -8,7 +8,8 @@ target (EI_flap tuned to it and to table 2.2's 5.196 Hz); GVT modes 2-3 are cali
 indirectly (GJ tuned to the *stick model's* torsions 7.334 / 7.472 Hz, table 2.2, which lie
 1.3 / 5.2 % from them, table 3.6); the tail stiffnesses were tuned to table 2.2 modes 8-10
 (8.08-8.94 Hz), not to GVT modes 4-5; nothing was tuned to GVT modes 6-17 (10.38-49.05 Hz):
-those pairs are predictions.
+those pairs are predictions (the fuselage's length, section and mass distribution follow from the
+document's CG and pitch inertia and the tube of sec. 2.1.1, not from a GVT frequency).
 """
 
 from __future__ import annotations
@@ -81,12 +82,13 @@ def test_suspension_modes_do_not_pair(pairing):
 
 
 @pytest.mark.xfail(strict=True, reason=(
-    "issue 17 done-means not reached: 3 of the 12 GVT modes in 10-50 Hz (table 3.4 modes "
-    "6-17) pair within 5 % (GVT 14, 16, 17 with model modes 15, 18, 20). The model has 3 "
-    "modes in 9-25 Hz (14.4, 16.8, 17.3 Hz) where the GVT has 7 and the document's stick "
-    "model 10 (table 2.2): its tail, fuselage and in-plane wing stiffnesses are estimates, "
-    "the document describes GVT modes 6-9 (tail bending with wing in-plane, fuselage "
-    "bending at 12.5 Hz, tailplane bending, wing in-plane) but gives neither the components' "
-    "section data nor descriptions of GVT modes 10-17"))
+    "issue 17 done-means not reached: 4 of the 12 GVT modes in 10-50 Hz (table 3.4 modes "
+    "6-17) pair within 5 % (GVT 7, 14, 16, 17 with model modes 11, 16, 18, 20: the fuselage "
+    "bending at 12.86 Hz since the balance masses carry the pitch inertia, +3.0 %). The model "
+    "has no observable mode in 16-30 Hz where the GVT has 4 (the document's models 5 in "
+    "18.7-24.1 Hz, tables 2.2 / 4.5), its fin torsion (9.02 Hz) reads as fin bending and its "
+    "wing in-plane modes lie at 17.3 Hz: the tail, in-plane wing and pod attachment "
+    "stiffnesses are estimates and the document gives neither their sections nor "
+    "descriptions of GVT modes 10, 11, 13-17"))
 def test_at_least_8_of_12_gvt_modes_within_5_percent(pairing):
     assert pairing.n_band_within >= 8

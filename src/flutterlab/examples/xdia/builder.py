@@ -30,15 +30,18 @@ that frame is the table 3.2 frame.
 
 What is built (thesis sec. 2.2)
 -------------------------------
-* Fuselage: a CBAR beam on the x axis at ``fuselage_z``; balance CONM2s spread along it carry
-  most of the mass so that the total mass, CG and pitch inertia equal the document's (table
-  4.4, fig. 4.7, sec. 4.1.2).
+* Fuselage: a CBAR beam (a 100 x 100 x 5 mm aluminium tube, sec. 2.1.1) on the x axis at
+  ``fuselage_z``; balance CONM2s distributed along it carry most of the mass, so that the total
+  mass, CG, pitch inertia and Ixz equal the document's (table 4.4, fig. 4.7, sec. 4.1.2) and the
+  fuselage's bending modes carry them (:func:`_balance`).
 * Wings: an 18-degree swept CBAR spar stick (the beam on the elastic axis, sec. 2.2.2) from the
   root station (table 3.2) to the tip; 6 aerodynamic sectors per wing as CONM2s (sec. 2.1.2 and
   2.2.1: "aerodynamic covers reproduced by CONM2 elements"), cables as NSM.  The wing-fuselage
   junction is an RBE2 (sec. 2.2.2).  Second fidelity level (the omega-section spar in shells,
   sec. 4.1.1, fig. 4.2): ``XdiaParams.wing_fidelity = "shell"`` meshes upper web, vertical webs
-  and side flanges in CQUAD4 on three PSHELLs, tied to the same station grids by RBE3 (RBE2 at
+  and side flanges in CQUAD4 on three PSHELLs (mid-surface widths ``spar_web_width`` /
+  ``spar_web_height``, tuned to table 4.5 modes 5-7, and ``spar_flange_width``, an estimate;
+  the document gives the thicknesses only), tied to the same station grids by RBE3 (RBE2 at
   the tip), see :func:`_wing_spar`; its wing root is the document's solid clamp
   (``XdiaParams.clamp = "solid"``: CHEXA semi-clamps glued to the spar's end, RBE2 to the
   fuselage beam, :func:`_solid_clamp`; the clamp alone: :func:`build_xdia_clamp`) or, with
@@ -72,13 +75,16 @@ What is built (thesis sec. 2.2)
 Nominal behaviour (flutterlab, this version; document figures in brackets)
 -------------------------------------------------------------------------
 Mass 59.42 kg and CG (-0.779, 0, 0.077) m exactly [table 4.4, fig. 4.7]; Iyy 61.90, Ixz -0.63
-exactly, Ixx 3.8 and Izz 64.8 kg m^2 [14.52, 73.09; see ``match_inertia``].  Backward: rigid
-0.307 / 1.185 / 2.491 / 3.345 Hz [0.307 / 1.209 / 2.497 / 3.348], first bending 5.196
-[5.196], torsions 7.228 (anti-symmetric) / 7.570 (symmetric) [7.334 / 7.472], tail 8.04 /
-8.82 / 8.96 [8.079 / 8.793 / 8.938]; forward: 5.322, 7.290 / 7.328 Hz [5.225, 7.107 / 7.136].
-Flutter (PK, sea level, GVT damping): backward 36.7 m/s at 6.6 Hz, the symmetric torsion
-coalescing with the bending (anti-symmetric branch 56.2 m/s) [stick 45.5, wind tunnel 41.5
-m/s]; 32.4 m/s without structural damping; forward none up to 60 m/s [none].
+exactly, carried by the fuselage's masses, Ixx 3.8 and Izz 64.8 kg m^2 [14.52, 73.09; see
+``match_inertia``].  Backward: rigid 0.307 / 1.185 / 2.454 / 3.345 Hz [0.307 / 1.209 / 2.497 /
+3.348], first bending 5.188 [5.196], torsions 7.228 (anti-symmetric) / 7.570 (symmetric) [7.334
+/ 7.472], tail 8.04 / 8.68 / 9.02 [8.079 / 8.793 / 8.938], fuselage bending 12.86 [GVT 12.49];
+forward: 5.315, 7.291 / 7.326 Hz [5.225, 7.107 / 7.136].  Flutter (PK, sea level, GVT damping):
+backward 36.7 m/s at 6.6 Hz, the symmetric torsion coalescing with the bending (anti-symmetric
+branch 56.4 m/s) [stick 45.5, wind tunnel 41.5 m/s]; 32.4 m/s without structural damping;
+forward none up to 60 m/s [none].  Shell level (``wing_fidelity="shell"``): 5.488 / 6.697 /
+7.009 Hz [table 4.5: 5.589 / 6.851 / 6.867, the section tuned to them], flutter 25.5 m/s [plate
+model 32.5].
 
 Minor modelling constants (estimates, in the code): sector thickness 0.08 c in the sector
 inertia; the aileron actuator 0.02 m inboard of the aileron at 10 % chord behind the spar; the
@@ -217,6 +223,9 @@ class XdiaParams:
     wing_fidelity: str = "stick"
     clamp: str = "solid"
     clamp_E: float = 72.0e9
+    spar_web_width: float = 0.0155
+    spar_web_height: float = 0.012
+    spar_flange_width: float = 0.005
     # --- wing structure -------------------------------------------------------------
     half_wing_mass: float = 1.33
     spar_E: float = 72.0e9
@@ -280,19 +289,20 @@ class XdiaParams:
     n_vt_elements: int = 5
     n_ht_elements: int = 5
     # --- fuselage and mass balance --------------------------------------------------
-    fuselage_x: tuple[float, float] = (-1.22, 1.28)
+    fuselage_x: tuple[float, float] = (-1.40, 1.28)
     fuselage_z: float = 0.08
     fuselage_station: float = 0.10
     fuselage_E: float = 70.0e9
-    fuselage_I: float = 4.0e-6
-    fuselage_J: float = 6.0e-6
-    fuselage_A: float = 1.5e-3
+    fuselage_I: float = 2.866e-6
+    fuselage_J: float = 4.287e-6
+    fuselage_A: float = 1.9e-3
     total_mass: float = 59.42
     cg: tuple[float, float, float] = (-0.779, 0.0, 0.077)
     inertia_cg: tuple[tuple[float, float, float], ...] = ((14.52, 0.0, -0.63),
                                                          (0.0, 61.90, 0.0),
                                                          (-0.63, 0.0, 73.09))
     fuselage_lateral_spread: float = 0.3
+    fuselage_balance: str = "distributed"
     match_inertia: bool = False
     # --- suspension -----------------------------------------------------------------
     suspension_hz: tuple[float, float, float, float, float, float] = (3.348, 0.307, 30.0,
@@ -386,6 +396,21 @@ PARAM_STATUS: dict[str, tuple[str, str]] = {
     "clamp_E": _s("document", "sec. 4.2: the clamp's Young modulus, 72 GPa 'the default value "
                   "associated with aluminum' (the document's updating lowers it to 45 GPa); "
                   "solid clamp only"),
+    "spar_web_width": _s("tuned", "shell level: mid-surface width of the omega spar's upper "
+                         "web (between the vertical webs), m; fig. 4.2 gives thicknesses only. "
+                         "With spar_web_height, tuned (estimate range 10-35 mm) to the "
+                         "document's plate model, table 4.5 modes 5-7 (5.589 / 6.851 / 6.867 "
+                         "Hz, which are then calibrated, not evidence): the narrow, tall section "
+                         "raises EI (297 N m^2) and lowers the open section's GJ (18.9 N m^2) "
+                         "against the former 30 x 10 mm estimate (249 / 21.5). Not a target: "
+                         "table 4.9's post-update frequencies with table 4.8's thicknesses"),
+    "spar_web_height": _s("tuned", "shell level: mid-surface height of the omega spar's "
+                          "vertical webs (flange plane to upper web), m; tuned with "
+                          "spar_web_width (see there; estimate range 8-14 mm: the spar, 15.4 mm "
+                          "over the skins, fits a ~13 % thick section at the 0.117 m tip chord)"),
+    "spar_flange_width": _s("estimate", "shell level: mid-surface width of each side flange of "
+                            "the omega spar (outboard of the vertical webs), m; fig. 4.2 gives "
+                            "thicknesses only"),
     "half_wing_mass": _s("document", "table 4.4, real model 1.33 kg"),
     "spar_E": _s("document", "reference.yaml wing_spar.youngs_modulus_pa (sec. 4.3)"),
     "spar_nu": _s("estimate", "aluminium"),
@@ -463,14 +488,19 @@ PARAM_STATUS: dict[str, tuple[str, str]] = {
     "tail_density": _s("estimate", "aluminium"),
     "n_vt_elements": _s("estimate", "modelling choice"),
     "n_ht_elements": _s("estimate", "modelling choice"),
-    "fuselage_x": _s("estimate", "geometry_estimates.yaml fuselage length 2.5 m"),
+    "fuselage_x": _s("estimate", "geometry_estimates.yaml fuselage length 2.5 m, the nose "
+                     "moved to x = -1.40 m (2.68 m): balance masses on the fuselage carry the "
+                     "pitch inertia of sec. 4.1.2 only with the nose at x <= -1.33 m (with the "
+                     "CG of fig. 4.7; fuselage_balance='distributed')"),
     "fuselage_z": _s("estimate", "low wing: fuselage axis above the wing plane"),
     "fuselage_station": _s("estimate", "modelling choice (fuselage element length)"),
     "fuselage_E": _s("estimate", "aluminium tube (sec. 2.1.1)"),
-    "fuselage_I": _s("estimate", "rectangular aluminium tube, ~100 x 100 x 5 mm"),
-    "fuselage_J": _s("estimate", "rectangular aluminium tube"),
-    "fuselage_A": _s("estimate", "rectangular aluminium tube (massless: mass in the balance "
-                     "CONM2s)"),
+    "fuselage_I": _s("estimate", "rectangular aluminium tube (sec. 2.1.1), 100 x 100 x 5 mm "
+                     "(estimate): (0.1^4 - 0.09^4) / 12"),
+    "fuselage_J": _s("estimate", "the same tube, Bredt: 4 A_m^2 t / s with the 95 mm mid-line "
+                     "square"),
+    "fuselage_A": _s("estimate", "the same tube, 0.1^2 - 0.09^2 (massless: mass in the "
+                     "balance CONM2s)"),
     "total_mass": _s("document", "table 4.4, real model 59.42 kg"),
     "cg": _s("document", "fig. 4.7 (assumed in the table 3.2 frame)"),
     "inertia_cg": _s("document", "sec. 4.1.2 rigid inertia matrix (physics convention, "
@@ -478,6 +508,11 @@ PARAM_STATUS: dict[str, tuple[str, str]] = {
     "fuselage_lateral_spread": _s("tuned", "roll inertia of the fuselage balance masses "
                                   "(antisymmetric wing bending above the torsions, tables "
                                   "2.2/4.5)"),
+    "fuselage_balance": _s("estimate", "how the fuselage balance masses close the inertia "
+                           "(_balance): 'distributed' (the point masses carry Iyy and Ixz, as "
+                           "the document's stick model, sec. 2.3.1, carries every component's "
+                           "inertia in its own masses) or 'lumped' (one massless CONM2 inertia "
+                           "at the CG grid, the X-DIA before issue 17)"),
     "match_inertia": _s("estimate", "option: also match Ixx/Izz of sec. 4.1.2"),
     "suspension_hz": _s("derived", "table 2.2 modes 1-4 (0.307, 1.209, 2.497, 3.348 Hz) "
                         "assigned to lateral, roll, yaw, fore-aft (table 3.1: yaw 2.58, "
@@ -727,6 +762,9 @@ def _check(p: XdiaParams, config: str) -> None:
                          field="wing_fidelity")
     if p.clamp not in ("solid", "rigid"):
         raise ModelError(f"clamp must be 'solid' or 'rigid', got {p.clamp!r}", field="clamp")
+    if p.fuselage_balance not in ("distributed", "lumped"):
+        raise ModelError(f"fuselage_balance must be 'distributed' or 'lumped', got "
+                         f"{p.fuselage_balance!r}", field="fuselage_balance")
     if not (isinstance(p.clamp_E, int | float) and np.isfinite(p.clamp_E) and p.clamp_E > 0):
         raise ModelError(f"must be a finite positive number, got {p.clamp_E!r}", field="clamp_E")
     if not p.wing_root_y < p.semi_span:
@@ -865,12 +903,12 @@ def _wing_spar(model: Model, ids: _Ids, p: XdiaParams, side: int, base: int) -> 
 #: omega-section spar of the second fidelity level (sec. 4.1.1, fig. 4.2).  The document
 #: gives the wall thicknesses (fig. 4.2: upper web 3.2, vertical webs 3.6, side flanges 3.6 mm,
 #: fittings included; read from reference.yaml ``model.wing_spar.fem_thickness_mm``) but not
-#: the section's widths and heights: the mid-surface dimensions below are *estimates*, chosen
-#: so that the section's EI (249 N m^2) and St Venant GJ (21.5 N m^2) lie near the stick's tuned
-#: EI_flap 234.6 / GJ 23.3 and its area (2.04e-4 m^2) below the stick's spar_area (the rest of
-#: the stick's spar mass goes to PSHELL NSM).  ``n_sub``: CQUAD4 rings per spar element.
-SHELL_SPAR = {"upper_web_width": 0.030, "web_height": 0.010, "flange_width": 0.005,
-              "n_sub": 3}
+#: the section's widths and heights: the mid-surface dimensions are the XdiaParams fields
+#: ``spar_web_width`` / ``spar_web_height`` (tuned to table 4.5 modes 5-7) and
+#: ``spar_flange_width`` (estimate): 15.5 / 12 / 5 mm give EI 297 N m^2, St Venant GJ 18.9 N m^2
+#: and an area of 1.72e-4 m^2, below the stick's spar_area (the rest of the stick's spar mass
+#: goes to PSHELL NSM).  ``n_sub``: CQUAD4 rings per spar element (a modelling choice).
+SHELL_SPAR = {"n_sub": 3}
 #: PSHELL ids of the spar parts (one per part, the design variables of sec. 4.2: upper web,
 #: vertical webs, side flanges)
 SHELL_PIDS = {"upper_web": 5, "vertical_webs": 6, "side_flanges": 7}
@@ -887,8 +925,11 @@ def _shell_section(p: XdiaParams) -> tuple[np.ndarray, list[str], float]:
     plane, origin at the section's centroid): 9 mid-surface points from the leading-edge flange
     tip to the trailing-edge flange tip, the part of each of the 8 segments, and the spar's
     structural area."""
-    d = SHELL_SPAR
-    b, h, f = d["upper_web_width"], d["web_height"], d["flange_width"]
+    for name in ("spar_web_width", "spar_web_height", "spar_flange_width"):
+        v = getattr(p, name)
+        if not (isinstance(v, int | float) and np.isfinite(v) and v > 0):
+            raise ModelError(f"must be a finite positive number, got {v!r}", field=name)
+    b, h, f = p.spar_web_width, p.spar_web_height, p.spar_flange_width
     t = _shell_thicknesses()
     area = t["upper_web"] * b + 2 * t["vertical_webs"] * h + 2 * t["side_flanges"] * f
     zb = (t["upper_web"] * b * h + t["vertical_webs"] * h * h) / area   # centroid above flanges
@@ -1612,14 +1653,40 @@ def _partial_mass(model: Model) -> tuple[float, np.ndarray, np.ndarray]:
     return m, m * c, J0
 
 
-def _balance(model: Model, ids: _Ids, p: XdiaParams, fus: dict[float, int], cg_grid: int):
-    """Fuselage balance masses: CONM2s on the fuselage grids (a distribution of least norm,
-    >= 0) that close the document's total mass and CG x (table 4.4, fig. 4.7); a common z
-    offset closes CG z; a CONM2 inertia at the CG grid closes Iyy and Ixz (sec. 4.1.2) and
-    carries the fuselage's lateral spread (Ixx, Izz: exactly the document's when
-    ``match_inertia``)."""
-    from scipy.optimize import lsq_linear
+def _least_norm_masses(A: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+    """The non-negative m of least norm with A m = b: by the KKT conditions m = max(0, A^T lam),
+    lam solving A max(0, A^T lam) = b, found by semi-smooth Newton from the unconstrained
+    least-norm solution (Qi & Sun, Math. Programming 58, 1993; the Jacobian is A_S A_S^T on the
+    active set S).  None when it does not converge (no such m, or a degenerate set)."""
+    lam = np.linalg.lstsq(A @ A.T, b, rcond=None)[0]
+    scale = max(float(np.abs(b).max()), 1.0)
+    for _ in range(100):
+        m = np.maximum(A.T @ lam, 0.0)
+        r = A @ m - b
+        if np.abs(r).max() <= 1e-12 * scale:
+            return m
+        S = (A.T @ lam) > 0
+        if S.sum() < A.shape[0]:
+            return None
+        As = A[:, S]
+        lam = lam - np.linalg.solve(As @ As.T, r)
+    return None
 
+
+def _balance(model: Model, ids: _Ids, p: XdiaParams, fus: dict[float, int], cg_grid: int):
+    """Fuselage balance masses: CONM2 point masses on the fuselage grids that close the
+    document's total mass, CG (table 4.4, fig. 4.7) and inertia (sec. 4.1.2).
+
+    ``fuselage_balance="distributed"`` (default): the non-negative distribution of least norm
+    (:func:`_least_norm_masses`) that closes the mass, CG x *and Iyy* exactly; the mass line
+    tilted in z (z_i = z_b + s (x_i - x_b), s ~ 1e-2) closes CG z and Ixz; a CONM2 at the CG grid
+    carries only the fuselage's lateral spread (Ixx, Izz: exactly the document's when
+    ``match_inertia``).  The pitch inertia lies in the masses' distribution along the flexible
+    fuselage beam, as the document's stick model has it (sec. 2.3.1: the inertia of every
+    component in its own CONM2 / PBEAM), so the fuselage's bending modes carry it.
+    ``"lumped"``: the masses close the mass and CG x only (least norm, >= 0), a common z offset
+    CG z, and the CG grid's CONM2 the rest of Iyy and Ixz too (46 of the 61.9 kg m^2 as one
+    massless inertia: the X-DIA before issue 17)."""
     m_p, S_p, J_p = _partial_mass(model)
     M = p.total_mass
     c = np.asarray(p.cg, float)
@@ -1629,41 +1696,50 @@ def _balance(model: Model, ids: _Ids, p: XdiaParams, fus: dict[float, int], cg_g
                          field="total_mass")
     xs = np.array(sorted(fus))
     target_mx = M * c[0] - S_p[0]
-    # minimum-norm masses with sum = mb and sum m x = target (positive)
-    A = np.vstack([np.ones_like(xs), xs])
-    w = 1e4
-    sol = lsq_linear(np.vstack([w * A, np.eye(xs.size)]),
-                     np.concatenate([w * np.array([mb, target_mx]), np.zeros(xs.size)]),
-                     bounds=(0.0, np.inf), lsmr_tol="auto", tol=1e-14, max_iter=5000)
-    m_i = sol.x
-    # exact closure: rescale the two-equation residual on the two nodes nearest the target
     x_b = target_mx / mb
     if not (xs[0] <= x_b <= xs[-1]):
         raise ModelError(f"the fuselage balance CG x = {x_b:.3f} m lies outside the fuselage "
                          f"{p.fuselage_x}", field="fuselage_x")
-    err = np.array([mb - m_i.sum(), target_mx - m_i @ xs])
-    j = np.argsort(np.abs(xs - x_b))[:2]
-    B = np.vstack([np.ones(2), xs[j]])
-    m_i[j] += np.linalg.solve(B, err)
-    if np.any(m_i < -1e-9):
-        raise ModelError("no positive fuselage mass distribution reaches the CG",
-                         field="fuselage_x")
-    m_i = np.maximum(m_i, 0.0)
-    zf = p.fuselage_z
-    dz = (M * c[2] - S_p[2]) / mb - zf
-    # second moments about the origin after the point masses
-    r = np.column_stack([xs, np.zeros_like(xs), np.full_like(xs, zf + dz)])
-    J_pts = sum(mi * (np.dot(ri, ri) * np.eye(3) - np.outer(ri, ri)) for mi, ri in zip(m_i, r,
-                                                                                    strict=True))
+    z_b = (M * c[2] - S_p[2]) / mb               # the balance masses' CG z
     J_t = np.asarray(p.inertia_cg, float) + M * (np.dot(c, c) * np.eye(3) - np.outer(c, c))
-    # local inertia (about the CG grid, in basic) that closes the target
-    rest = J_t - J_p - J_pts
-    # moving the local tensor from the CG point to the basic origin: it is a local inertia,
-    # so it adds directly (its mass is already counted)
+    distributed = p.fuselage_balance == "distributed"
+    slope = 0.0
+    for _ in range(4 if distributed else 1):     # the tilt's z^2 feeds back into Iyy: iterate
+        z = z_b + slope * (xs - x_b)
+        if distributed:
+            # sum m (x^2 + z^2) = the pitch inertia left (about the origin)
+            A = np.vstack([np.ones_like(xs), xs, xs**2 + z**2])
+            need = J_t[1, 1] - J_p[1, 1]
+            # the most a distribution on the fuselage can hold about its CG:
+            # mb (x_b - x0)(x1 - x_b) (all of it at the two ends)
+            most = mb * (x_b - xs[0]) * (xs[-1] - x_b)
+            if need - mb * (x_b**2 + z_b**2) > most:
+                raise ModelError(
+                    f"the fuselage balance masses cannot carry the pitch inertia Iyy: they "
+                    f"would need {need - mb * (x_b**2 + z_b**2):.1f} kg m^2 about their CG, "
+                    f"a fuselage {p.fuselage_x} holds at most {most:.1f} (lengthen "
+                    "fuselage_x, or fuselage_balance='lumped')", field="fuselage_x")
+            m_i = _least_norm_masses(A, np.array([mb, target_mx, need]))
+            if m_i is None:
+                raise ModelError("no positive fuselage mass distribution closes the mass, CG "
+                                 "and Iyy", field="fuselage_x")
+        else:
+            A = np.vstack([np.ones_like(xs), xs])
+            m_i = _least_norm_masses(A, np.array([mb, target_mx]))
+            if m_i is None:
+                raise ModelError("no positive fuselage mass distribution reaches the CG",
+                                 field="fuselage_x")
+        r = np.column_stack([xs, np.zeros_like(xs), z])
+        J_pts = np.einsum("i,ijk->jk", m_i, np.einsum("ij,ij->i", r, r)[:, None, None]
+                          * np.eye(3) - r[:, :, None] * r[:, None, :])
+        rest = J_t - J_p - J_pts
+        if distributed:                          # tensor J_xz = -sum m x z: tilt to close it
+            slope -= rest[0, 2] / float(m_i @ (xs - x_b) ** 2)
     Iyy = rest[1, 1]
-    if Iyy < 0:
+    if Iyy < -1e-9 * J_t[1, 1]:
         raise ModelError(f"the fuselage mass distribution exceeds the pitch inertia by "
                          f"{-Iyy:.2f} kg m^2 (shorten fuselage_x)", field="fuselage_x")
+    Iyy = max(Iyy, 0.0)
     if p.match_inertia:
         I11, I33 = rest[0, 0], rest[2, 2]
     else:
@@ -1673,9 +1749,9 @@ def _balance(model: Model, ids: _Ids, p: XdiaParams, fus: dict[float, int], cg_g
     if min(I11, I33) < 0 or I11 + Iyy < I33 - 1e-9 or I11 + I33 < Iyy - 1e-9:
         raise ModelError(f"the inertia left for the fuselage balance (Ixx {I11:.2f}, Iyy "
                          f"{Iyy:.2f}, Izz {I33:.2f}) is not physical", field="inertia_cg")
-    for x, mi in zip(xs, m_i, strict=True):
+    for x, mi, zi in zip(xs, m_i, z, strict=True):
         if mi > 1e-12:
-            _conm2(model, ids, fus[x], mi, at=(x, 0.0, zf + dz))
+            _conm2(model, ids, fus[x], mi, at=(x, 0.0, zi))
     model.add_mass(Conm2(ids("mass"), cg_grid, 0, 0.0, np.zeros(3),
                          np.array([I11, 0.0, Iyy, -I13, 0.0, I33])))
 

@@ -268,8 +268,8 @@ def comparison_rows(doc: dict, freq_hz, config: str, wing: str, info) -> list[di
             st, basis = "prediction", ("the update fitted the backward configuration; same "
                                        "structure, sliding mass forward")
         elif wing == "shell":
-            st, basis = "calibrated", ("indirectly: the estimated section (SHELL_SPAR) puts "
-                                       "EI and GJ near the stick's tuned EI_flap / GJ")
+            st, basis = "prediction", ("the spar section was tuned to the document's plate "
+                                       "model (table 4.5), not to the GVT")
         elif config == "backward":
             st, basis = "calibrated", ("nominal EI_flap / GJ tuned to it (table 2.2, GVT "
                                        "table 3.4; PARAM_STATUS)")
@@ -278,8 +278,17 @@ def comparison_rows(doc: dict, freq_hz, config: str, wing: str, info) -> list[di
         rows.append(_row(f"mode {mode} {name} / GVT {gmode}", float(freq_hz[mode - 1]),
                          float(gvt[gmode - 1]), "Hz", st, basis, f"GVT {table}"))
         if wing == "shell":       # and the document's plate model (tables 4.5 / 4.6)
+            if info is None and config == "backward":
+                pst, pbasis = "calibrated", ("spar_web_width / spar_web_height tuned to table "
+                                             "4.5 modes 5-7 (PARAM_STATUS)")
+            elif info is None:
+                pst, pbasis = "prediction", ("the spar section was tuned on the backward "
+                                             "configuration (table 4.5)")
+            else:
+                pst, pbasis = "prediction", ("the document's nominal plate model, before its "
+                                             "update; this design was updated on the GVT")
             rows.append(_row(f"mode {mode} {name} / plate model", float(freq_hz[mode - 1]),
-                             float(ref["frequencies_hz"][mode - 1]), "Hz", st, basis,
+                             float(ref["frequencies_hz"][mode - 1]), "Hz", pst, pbasis,
                              "table 4.5" if config == "backward" else "table 4.6"))
     c = first_onset(doc["crossings"])
     v_exp = float(ref["flutter_experimental_backward_mps"])
