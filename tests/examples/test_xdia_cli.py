@@ -187,3 +187,19 @@ def test_comparison_rows_of_the_shell_level():
     assert rows["flutter speed, mass backward"]["error_pct"] == pytest.approx(
         100 * (33.7 / 41.5 - 1))
     assert {r["status"] for r in rows.values()} <= {"prediction", "calibrated"}
+    # the nominal shell's plate-model rows are calibrated (the section is tuned to table 4.5),
+    # its GVT rows predictions
+    assert plate["status"] == "calibrated"
+    assert rows["mode 6 torsion, anti-symmetric / GVT 2"]["status"] == "prediction"
+    # the updated shell: its GVT rows are targets, the document's run 1 (table 4.9) a prediction
+    from flutterlab.examples.xdia.updated import update_info
+
+    doc["reference"]["run1_frequencies_hz"] = [5.55, 7.28, 7.31]
+    rows = {r["quantity"]: r for r in comparison_rows(doc, f, "backward", "shell",
+                                                      update_info(True, "shell"))}
+    run1 = rows["mode 7 torsion, symmetric / plate model, run 1"]
+    assert run1["document"] == 7.31 and run1["source"] == "table 4.9"
+    assert run1["status"] == "prediction"
+    assert rows["mode 7 torsion, symmetric / GVT 3"]["status"] == "calibrated"
+    assert rows["flutter speed, mass backward"]["status"] == "prediction"
+    assert "mode 7 torsion, symmetric / plate model" not in rows

@@ -145,6 +145,8 @@ def xdia_report(config: str = "backward", updated: bool | str = False,
             "inertia_kgm2": ref["model"]["inertia_kgm2"],
             "frequencies_hz": ref["numerical_frequencies_hz"][
                 f"{'plate' if wing == 'shell' else 'stick'}_{config}"],
+            "run1_frequencies_hz": [ref["updating"]["run1"]["freqs_hz"][k][1] for k in
+                                    ("first_bending", "first_torsion", "second_torsion")],
             "flutter_stick_backward_mps": ref["flutter"]["stick_backward_mps"],
             "flutter_experimental_backward_mps": ref["flutter"]["experimental_backward_mps"],
             "flutter_experimental_backward_hz": TUNNEL_FLUTTER_HZ,
@@ -278,18 +280,23 @@ def comparison_rows(doc: dict, freq_hz, config: str, wing: str, info) -> list[di
         rows.append(_row(f"mode {mode} {name} / GVT {gmode}", float(freq_hz[mode - 1]),
                          float(gvt[gmode - 1]), "Hz", st, basis, f"GVT {table}"))
         if wing == "shell":       # and the document's plate model (tables 4.5 / 4.6)
-            if info is None and config == "backward":
+            if config == "backward":
                 pst, pbasis = "calibrated", ("spar_web_width / spar_web_height tuned to table "
                                              "4.5 modes 5-7 (PARAM_STATUS)")
-            elif info is None:
+            else:
                 pst, pbasis = "prediction", ("the spar section was tuned on the backward "
                                              "configuration (table 4.5)")
-            else:
-                pst, pbasis = "prediction", ("the document's nominal plate model, before its "
-                                             "update; this design was updated on the GVT")
-            rows.append(_row(f"mode {mode} {name} / plate model", float(freq_hz[mode - 1]),
-                             float(ref["frequencies_hz"][mode - 1]), "Hz", pst, pbasis,
-                             "table 4.5" if config == "backward" else "table 4.6"))
+            if info is None:
+                rows.append(_row(f"mode {mode} {name} / plate model", float(freq_hz[mode - 1]),
+                                 float(ref["frequencies_hz"][mode - 1]), "Hz", pst, pbasis,
+                                 "table 4.5" if config == "backward" else "table 4.6"))
+            elif config == "backward":   # an updated shell: the document's own run 1 result
+                rows.append(_row(f"mode {mode} {name} / plate model, run 1",
+                                 float(freq_hz[mode - 1]),
+                                 float(ref["run1_frequencies_hz"][mode - 5]), "Hz",
+                                 "prediction", "the document's first update of its plate model "
+                                 "(GVT targets 5.20 / 7.65 / 7.65 Hz, its bounds); this design "
+                                 "was updated on the GVT", "table 4.9"))
     c = first_onset(doc["crossings"])
     v_exp = float(ref["flutter_experimental_backward_mps"])
     if config == "backward":
@@ -327,14 +334,15 @@ def format_comparison(rows: list[dict]) -> str:
         if isinstance(v, float):
             return f"{v:.4g}"
         return str(v)
-    head = (f"{'quantity':42s} {'model':>10s} {'document':>11s} {'units':6s} {'err %':>7s} "
+    w = max([42] + [len(r["quantity"]) for r in rows])
+    head = (f"{'quantity':{w}s} {'model':>10s} {'document':>11s} {'units':6s} {'err %':>7s} "
             f"{'status':10s} basis; source")
     lines = ["COMPARISON WITH THE REFERENCE DOCUMENT (status: prediction = no parameter was set "
              "or fitted to it; calibrated = an update target, a tuned or a built-in value)",
              head]
     for r in rows:
         err = "-" if r["error_pct"] is None else f"{r['error_pct']:+.2f}"
-        lines.append(f"{r['quantity']:42s} {fmt(r['model']):>10s} {fmt(r['document']):>11s} "
+        lines.append(f"{r['quantity']:{w}s} {fmt(r['model']):>10s} {fmt(r['document']):>11s} "
                      f"{r['units']:6s} {err:>7s} {r['status']:10s} {r['basis']}; "
                      f"{r['source']}")
     return "\n".join(lines)
