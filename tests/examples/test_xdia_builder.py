@@ -128,11 +128,58 @@ def test_params_yaml_round_trip(tmp_path):
                                                 "structural_damping"),
     (dict(inertia_cg=((1.0, 2.0, 0.0), (2.0, 1.0, 0.0), (0.0, 0.0, 1.0))), "inertia_cg"),
     (dict(n_spar_elements=40), "n_spar_elements"),
+    (dict(fuselage_balance="spread"), "fuselage_balance"),
+    # the masses of a fuselage this short cannot hold Iyy: the nose must reach x <= -1.33 m
+    (dict(fuselage_x=(-1.25, 1.28)), "fuselage_x"),
 ])
 def test_bad_parameters_raise_model_error_naming_the_field(kw, field):
     with pytest.raises(ModelError) as e:
         build_xdia("backward", XdiaParams().replace(**kw))
     assert e.value.field == field
+
+
+def test_least_norm_masses_is_the_kkt_point():
+    # m = max(0, A^T lam) with A m = b: the least-norm non-negative solution; against SciPy's
+    # SLSQP on the same QP (min |m|^2, A m = b, m >= 0), 1e-6 of the largest mass (SLSQP's
+    # tolerance; the KKT point itself closes A m = b to 1e-12)
+    from scipy.optimize import minimize
+
+    from flutterlab.examples.xdia.builder import _least_norm_masses
+
+    x = np.linspace(-1.4, 1.28, 27)
+    A = np.vstack([np.ones_like(x), x, x**2])
+    w = np.where(x < -1.0, 4.0, 0.0) + np.where(x > 1.1, 3.0, 0.0)     # a feasible b
+    b = A @ w
+    m = _least_norm_masses(A, b)
+    assert m is not None and m.min() >= 0.0
+    np.testing.assert_allclose(A @ m, b, rtol=1e-12)
+    ref = minimize(lambda v: v @ v, w, jac=lambda v: 2 * v, method="SLSQP",
+                   bounds=[(0, None)] * x.size,
+                   constraints={"type": "eq", "fun": lambda v: A @ v - b, "jac": lambda v: A},
+                   options={"ftol": 1e-14, "maxiter": 500})
+    np.testing.assert_allclose(m, ref.x, atol=1e-6 * m.max())
+    # infeasible: the second moment beyond what masses on [x0, x1] can hold
+    assert _least_norm_masses(A, np.array([1.0, 0.0, 10.0])) is None
+
+
+def test_lumped_balance_is_the_former_model():
+    # fuselage_balance="lumped": the masses close mass and CG only and one CONM2 at the CG grid
+    # carries the rest of Iyy; "distributed": that CONM2 keeps only the lateral spread.  Both
+    # close the document's mass, CG, Iyy and Ixz (table 4.4, fig. 4.7, sec. 4.1.2) to 1e-9
+    from flutterlab.fem import assemble, mass_properties
+
+    ref = load_reference()["model"]
+    for balance, lumped_iyy in (("lumped", (40.0, 50.0)), ("distributed", (0.0, 1e-6))):
+        m = build_xdia("backward", XdiaParams(fuselage_balance=balance))
+        g = assemble(m)
+        mp = mass_properties(g.Mgg, g.dofmap, g.geom, wtmass=g.wtmass)
+        assert mp.total == pytest.approx(ref["mass_total_kg"], rel=1e-9)
+        np.testing.assert_allclose(mp.cg, ref["cg_m"], atol=1e-9)
+        assert mp.inertia_cg[1, 1] == pytest.approx(ref["inertia_kgm2"][1][1], rel=1e-9)
+        assert mp.inertia_cg[0, 2] == pytest.approx(ref["inertia_kgm2"][0][2], rel=1e-9)
+        cg_conm2 = [e for e in m.masses.values() if isinstance(e, Conm2) and e.mass == 0.0]
+        assert len(cg_conm2) == 1
+        assert lumped_iyy[0] <= cg_conm2[0].I[2] <= lumped_iyy[1]
 
 
 def test_bad_config_unknown_parameter_and_fidelity():
