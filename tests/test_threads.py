@@ -109,8 +109,9 @@ entered.wait()
 during = counts()
 release.set()
 for t in ts:
-    t.join(60)
-print(json.dumps({"before": before, "during": during, "seen": seen, "after": counts()}))
+    t.join()
+print(json.dumps({"before": before, "during": during, "seen": seen, "after": counts(),
+                  "alive": [t.is_alive() for t in ts]}))
 """
 
 
@@ -122,7 +123,8 @@ def test_single_blas_threads_from_several_threads():
     out = subprocess.run([sys.executable, "-c", _SEVERAL], env=env, capture_output=True,
                          text=True, timeout=120, check=True)
     doc = json.loads(out.stdout.strip().splitlines()[-1])
-    assert doc == {"before": [2], "during": [1], "seen": [[1], [1]], "after": [2]}
+    assert doc == {"before": [2], "during": [1], "seen": [[1], [1]], "after": [2],
+                   "alive": [False, False]}
 
 
 class _Seen(Exception):

@@ -42,6 +42,7 @@ from __future__ import annotations
 import os
 import sys
 import threading
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 
@@ -178,11 +179,14 @@ def single_blas_threads() -> Iterator[None]:
                 for lib, n in limits:
                     # set again while the library reports another count: OpenBLAS, restored
                     # from a thread other than the one that limited it, was seen under load to
-                    # keep one thread
-                    for _attempt in range(3):
+                    # keep one thread (rarely, in the test suite's subprocess); past three
+                    # tries, yield the CPU between tries (up to ~50 ms in all)
+                    for attempt in range(50):
                         lib.set_num_threads(n)
                         if lib.num_threads == n:
                             break
+                        if attempt >= 2:
+                            time.sleep(1e-3)
 
 
 @contextmanager
