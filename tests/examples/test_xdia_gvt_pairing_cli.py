@@ -100,6 +100,11 @@ def test_text_table(built):
     assert text.startswith("GVT PAIRING (table 3.4")
     assert "of the 12 GVT modes in 10-50 Hz paired within 5 %" in text
     assert "suspension mode" in text
+    # with the caller's statuses: a column, every pair not named a prediction
+    text = format_gvt_pairing(pair_gvt(model, modes, "backward"), {1: "calibrated"})
+    rows = {int(ln.split()[0]): ln.split() for ln in text.splitlines()[2:19]}
+    assert rows[1][5] == "calibrated" and rows[7][5] == "prediction"
+    assert "status" in text.splitlines()[1]
 
 
 @pytest.mark.slow       # the whole X-DIA pipeline (modes, DLM, PK): ~5 s, run once
@@ -118,4 +123,10 @@ def test_flutterlab_xdia_shows_the_pairing(capsys, monkeypatch):
     assert g["config"] == "backward" and g["n_band"] == 12
     assert {"gvt_mode", "model_mode", "error_pct", "basis"} <= set(g["pairs"][0])
     assert g["pairs"][0]["gvt_mode"] == 1 and g["pairs"][0]["model_mode"] == 5
+    # the nominal stick's bending and torsions were tuned (EI_flap, GJ: PARAM_STATUS), the
+    # higher GVT modes fitted by nothing
+    status = {q["gvt_mode"]: q["status"] for q in g["pairs"]}
+    assert status[1] == status[2] == status[3] == "calibrated"
+    assert status[7] == "prediction"
+    assert "calibrated" in out.split("GVT PAIRING")[1]
     assert len(g["modes"]) == 20

@@ -18,7 +18,8 @@ model, else ``{"design": "frequency" | "flutter", "objective": [...], "flutter_i
 "study", "design_file", "variables"}``, :func:`~flutterlab.examples.xdia.updated.update_info`),
 ``comparison`` (the rows of the COMPARISON table), ``gvt_pairing`` (the model's modes paired
 with the GVT modes of table 3.4 / 3.3 by frequency and description,
-:func:`~flutterlab.examples.xdia.gvt_pairing.pair_gvt`; its table follows the COMPARISON
+:func:`~flutterlab.examples.xdia.gvt_pairing.pair_gvt`, each pair with its ``status``, that of
+the COMPARISON row of its GVT frequency or ``"prediction"``; its table follows the COMPARISON
 table in the text output), ``pod_aero`` (``state``, the pod bodies' ``model`` and, when on,
 the flutter onset with and without them and the change), ``inertia_bound`` (the lateral second
 moment the document's inertia tensor needs against the most the model's masses allow,
@@ -160,6 +161,12 @@ def xdia_report(config: str = "backward", updated: bool | str = False,
     doc["comparison"] = comparison_rows(doc, modes.freq_hz, config, wing, info)
     pairing = pair_gvt(model, modes, config)
     doc["gvt_pairing"] = pairing.to_dict()
+    # the status of each pair is that of the COMPARISON row of its GVT frequency (modes 5-7
+    # against GVT 1-3); every other GVT frequency was a target of nothing
+    status = {int(r["quantity"].rsplit(" GVT ", 1)[1]): r["status"]
+              for r in doc["comparison"] if " / GVT " in r["quantity"]}
+    for q in doc["gvt_pairing"]["pairs"]:
+        q["status"] = status.get(q["gvt_mode"], "prediction")
     if design is None:
         doc["parameters"] = params.to_dict()
     if plot_dir is not None:
@@ -168,7 +175,7 @@ def xdia_report(config: str = "backward", updated: bool | str = False,
             "crossings": "\n".join(format_crossings(s.crossings, vref=sol.vref, legend=True)
                                    for s in sol.subcases),
             "comparison": format_comparison(doc["comparison"]) + "\n\n"
-            + format_gvt_pairing(pairing)}
+            + format_gvt_pairing(pairing, status)}
     return doc, text
 
 

@@ -41,6 +41,7 @@ The MAC of a pair is ``None``: the package ships no GVT shapes.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -447,26 +448,32 @@ def pair_gvt(model: Model, modes, config: str = "backward", *, window: float = 0
         (float(lo), float(hi)), float(tolerance_pct), len(band), len(within))
 
 
-def format_gvt_pairing(p: GvtPairing) -> str:
-    """The pairing as a text table (``flutterlab xdia``'s COMPARISON output)."""
+def format_gvt_pairing(p: GvtPairing, status: Mapping[int, str] | None = None) -> str:
+    """The pairing as a text table (``flutterlab xdia``'s COMPARISON output).  ``status``: GVT
+    mode -> ``"calibrated"`` for the GVT frequencies the model was fitted or tuned to (the
+    caller knows which); with it, a status column marks every other pair a ``"prediction"``."""
+    st = None if status is None else dict(status)
+    scol = "" if st is None else f" {'status':10s}"
     lines = [f"GVT PAIRING ({p.table}, {GVT_FILES[p.config]}): model modes paired one-to-one "
              f"with the GVT modes by frequency (within {100 * p.window:.0f} %) and, for GVT "
              "modes it describes (1-9, 12), the document's description (tables 3.6 / 4.7 / 4.11, "
              "sec. 4.1.3); MAC: none "
              "(no GVT shapes shipped)",
-             f"{'GVT':>3s} {'f GVT':>7s} {'model':>5s} {'f model':>8s} {'err %':>7s}  "
+             f"{'GVT':>3s} {'f GVT':>7s} {'model':>5s} {'f model':>8s} {'err %':>7s}{scol}  "
              f"{'GVT mode (document)':40s} model mode (kinetic energy)"]
     f_gvt = load_gvt(p.config)["freq_hz"]
     for g in range(1, f_gvt.size + 1):
         q = p.pair_of(g)
         if q is not None:
+            sv = "" if st is None else f" {st.get(g, 'prediction'):10s}"
             lines.append(f"{q.gvt_mode:3d} {q.gvt_freq_hz:7.2f} {q.model_mode:5d} "
-                         f"{q.model_freq_hz:8.3f} {q.error_pct:+7.2f}  {q.gvt_description:40s} "
-                         f"{q.model_description}")
+                         f"{q.model_freq_hz:8.3f} {q.error_pct:+7.2f}{sv}  "
+                         f"{q.gvt_description:40s} {q.model_description}")
             continue
         d = GVT_DESCRIPTIONS.get(g, ("no description in the document",))[0] \
             if p.config == "backward" else "no description in the document"
-        lines.append(f"{g:3d} {f_gvt[g - 1]:7.2f} {'-':>5s} {'-':>8s} {'-':>7s}  {d:40s} "
+        sv = "" if st is None else f" {'-':10s}"
+        lines.append(f"{g:3d} {f_gvt[g - 1]:7.2f} {'-':>5s} {'-':>8s} {'-':>7s}{sv}  {d:40s} "
                      "no admissible model mode")
     by_mode = {m.mode: m for m in p.modes}
     if p.unpaired_model:
