@@ -141,7 +141,7 @@ def test_bad_parameters_raise_model_error_naming_the_field(kw, field):
 def test_least_norm_masses_is_the_kkt_point():
     # m = max(0, A^T lam) with A m = b: the least-norm non-negative solution; against SciPy's
     # SLSQP on the same QP (min |m|^2, A m = b, m >= 0), 1e-6 of the largest mass (SLSQP's
-    # tolerance; the KKT point itself closes A m = b to 1e-12)
+    # tolerance)
     from scipy.optimize import minimize
 
     from flutterlab.examples.xdia.builder import _least_norm_masses
@@ -152,7 +152,8 @@ def test_least_norm_masses_is_the_kkt_point():
     b = A @ w
     m = _least_norm_masses(A, b)
     assert m is not None and m.min() >= 0.0
-    np.testing.assert_allclose(A @ m, b, rtol=1e-12)
+    # the solver's stopping rule, |A m - b| <= 1e-12 max |b| (Newton ends far below it)
+    np.testing.assert_allclose(A @ m, b, rtol=0.0, atol=1e-12 * np.abs(b).max())
     ref = minimize(lambda v: v @ v, w, jac=lambda v: 2 * v, method="SLSQP",
                    bounds=[(0, None)] * x.size,
                    constraints={"type": "eq", "fun": lambda v: A @ v - b, "jac": lambda v: A},

@@ -1703,32 +1703,26 @@ def _balance(model: Model, ids: _Ids, p: XdiaParams, fus: dict[float, int], cg_g
     z_b = (M * c[2] - S_p[2]) / mb               # the balance masses' CG z
     J_t = np.asarray(p.inertia_cg, float) + M * (np.dot(c, c) * np.eye(3) - np.outer(c, c))
     distributed = p.fuselage_balance == "distributed"
+    need = J_t[1, 1] - J_p[1, 1]     # sum m (x^2 + z^2) left for the balance (about the origin)
+    if distributed:
+        # the most a distribution on the fuselage can hold about its CG: mb (x_b - x0)(x1 - x_b)
+        # (all of it at the two ends)
+        most = mb * (x_b - xs[0]) * (xs[-1] - x_b)
+        if need - mb * (x_b**2 + z_b**2) > most:
+            raise ModelError(
+                f"the fuselage balance masses cannot carry the pitch inertia Iyy: they would "
+                f"need {need - mb * (x_b**2 + z_b**2):.1f} kg m^2 about their CG, a fuselage "
+                f"{p.fuselage_x} holds at most {most:.1f} (lengthen fuselage_x, or "
+                "fuselage_balance='lumped')", field="fuselage_x")
     slope = 0.0
     for _ in range(4 if distributed else 1):     # the tilt's z^2 feeds back into Iyy: iterate
         z = z_b + slope * (xs - x_b)
-        if distributed:
-            # sum m (x^2 + z^2) = the pitch inertia left (about the origin)
-            A = np.vstack([np.ones_like(xs), xs, xs**2 + z**2])
-            need = J_t[1, 1] - J_p[1, 1]
-            # the most a distribution on the fuselage can hold about its CG:
-            # mb (x_b - x0)(x1 - x_b) (all of it at the two ends)
-            most = mb * (x_b - xs[0]) * (xs[-1] - x_b)
-            if need - mb * (x_b**2 + z_b**2) > most:
-                raise ModelError(
-                    f"the fuselage balance masses cannot carry the pitch inertia Iyy: they "
-                    f"would need {need - mb * (x_b**2 + z_b**2):.1f} kg m^2 about their CG, "
-                    f"a fuselage {p.fuselage_x} holds at most {most:.1f} (lengthen "
-                    "fuselage_x, or fuselage_balance='lumped')", field="fuselage_x")
-            m_i = _least_norm_masses(A, np.array([mb, target_mx, need]))
-            if m_i is None:
-                raise ModelError("no positive fuselage mass distribution closes the mass, CG "
-                                 "and Iyy", field="fuselage_x")
-        else:
-            A = np.vstack([np.ones_like(xs), xs])
-            m_i = _least_norm_masses(A, np.array([mb, target_mx]))
-            if m_i is None:
-                raise ModelError("no positive fuselage mass distribution reaches the CG",
-                                 field="fuselage_x")
+        A = np.vstack([np.ones_like(xs), xs, xs**2 + z**2][:3 if distributed else 2])
+        m_i = _least_norm_masses(A, np.array([mb, target_mx, need][:A.shape[0]]))
+        if m_i is None:
+            raise ModelError("no positive fuselage mass distribution closes the mass, CG and "
+                             "Iyy" if distributed else "no positive fuselage mass distribution "
+                             "reaches the CG", field="fuselage_x")
         r = np.column_stack([xs, np.zeros_like(xs), z])
         J_pts = np.einsum("i,ijk->jk", m_i, np.einsum("ij,ij->i", r, r)[:, None, None]
                           * np.eye(3) - r[:, :, None] * r[:, None, :])

@@ -161,10 +161,9 @@ def xdia_report(config: str = "backward", updated: bool | str = False,
     doc["comparison"] = comparison_rows(doc, modes.freq_hz, config, wing, info)
     pairing = pair_gvt(model, modes, config)
     doc["gvt_pairing"] = pairing.to_dict()
-    # the status of each pair is that of the COMPARISON row of its GVT frequency (modes 5-7
-    # against GVT 1-3); every other GVT frequency was a target of nothing
-    status = {int(r["quantity"].rsplit(" GVT ", 1)[1]): r["status"]
-              for r in doc["comparison"] if " / GVT " in r["quantity"]}
+    # the status of each pair is that of its GVT frequency's COMPARISON row (modes 5-7 against
+    # GVT 1-3); every other GVT frequency was a target of nothing
+    status = {gmode: gvt_status(mode, config, wing, info)[0] for mode, gmode, _ in GVT_PAIRS}
     for q in doc["gvt_pairing"]["pairs"]:
         q["status"] = status.get(q["gvt_mode"], "prediction")
     if design is None:
@@ -224,6 +223,28 @@ def _row(quantity, model, document, units, status, basis, source):
             "error_pct": err, "status": status, "basis": basis, "source": source}
 
 
+def gvt_status(mode: int, config: str, wing: str, info) -> tuple[str, str]:
+    """``(status, basis)`` of model mode ``mode`` (5, 6 or 7, :data:`GVT_PAIRS`) against its GVT
+    frequency: ``"calibrated"`` where the update ``info`` (None: the nominal model) or a tuned
+    nominal parameter was fitted to it, else ``"prediction"``."""
+    if info is not None and config == "backward":
+        targets = {t["mode"]: t["target"] for t in info.objective if t["kind"] == "frequency"}
+        tgt = targets.get(mode)
+        if tgt is not None:
+            return "calibrated", f"target of the update ({info.study}): {tgt:g} Hz"
+        return "prediction", f"not in the objective of {info.study}"
+    if info is not None:
+        return "prediction", ("the update fitted the backward configuration; same structure, "
+                              "sliding mass forward")
+    if wing == "shell":
+        return "prediction", ("the spar section was tuned to the document's plate model (table "
+                              "4.5), not to the GVT")
+    if config == "backward":
+        return "calibrated", ("nominal EI_flap / GJ tuned to it (table 2.2, GVT table 3.4; "
+                              "PARAM_STATUS)")
+    return "prediction", "EI_flap / GJ tuned on the backward configuration"
+
+
 def comparison_rows(doc: dict, freq_hz, config: str, wing: str, info) -> list[dict]:
     """Every number of the X-DIA report compared with the reference document, with its status.
 
@@ -262,28 +283,10 @@ def comparison_rows(doc: dict, freq_hz, config: str, wing: str, info) -> list[di
                          "kg m^2", st, basis, "sec. 4.1.2"))
     gvt = load_gvt(config)["freq_hz"]
     table = "table 3.4" if config == "backward" else "table 3.3"
-    targets = {}
-    if info is not None:
-        targets = {t["mode"]: t["target"] for t in info.objective if t["kind"] == "frequency"}
     for mode, gmode, name in GVT_PAIRS:
         if mode > len(freq_hz):
             continue
-        if info is not None and config == "backward":
-            tgt = targets.get(mode)
-            st = "calibrated" if tgt is not None else "prediction"
-            basis = (f"target of the update ({info.study}): {tgt:g} Hz" if tgt is not None
-                     else f"not in the objective of {info.study}")
-        elif info is not None:
-            st, basis = "prediction", ("the update fitted the backward configuration; same "
-                                       "structure, sliding mass forward")
-        elif wing == "shell":
-            st, basis = "prediction", ("the spar section was tuned to the document's plate "
-                                       "model (table 4.5), not to the GVT")
-        elif config == "backward":
-            st, basis = "calibrated", ("nominal EI_flap / GJ tuned to it (table 2.2, GVT "
-                                       "table 3.4; PARAM_STATUS)")
-        else:
-            st, basis = "prediction", "EI_flap / GJ tuned on the backward configuration"
+        st, basis = gvt_status(mode, config, wing, info)
         rows.append(_row(f"mode {mode} {name} / GVT {gmode}", float(freq_hz[mode - 1]),
                          float(gvt[gmode - 1]), "Hz", st, basis, f"GVT {table}"))
         if wing == "shell":       # and the document's plate model (tables 4.5 / 4.6)
