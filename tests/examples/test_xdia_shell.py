@@ -90,8 +90,9 @@ def test_shell_spar_cards(shell, stick):
 
 
 def test_interface_grids_as_the_stick(shell, stick):
-    # same station, sensor (fig. 3.6), spline and pod/aileron grid ids at the same positions
-    keep = [g for g in stick.grids if 300 <= g < 700 or 1300 <= g < 1700]
+    # same station, sensor (fig. 3.6), pod and aileron grid ids at the same positions
+    keep = [g for g in stick.grids if 300 <= g < 330 or 1300 <= g < 1330
+            or 500 <= g < 700 or 1500 <= g < 1700]
     keep += [g for side in SENSORS.values() for g in
              (side["leading_edge_tip"], side["trailing_edge_tip"], *side["near_aileron"])]
     for g in keep:
@@ -99,18 +100,88 @@ def test_interface_grids_as_the_stick(shell, stick):
         np.testing.assert_allclose(shell.grid_xyz_basic(g), stick.grid_xyz_basic(g),
                                    atol=1e-12)
     # each station grid: RBE2 on the tip section (the pod's rigid section), RBE3 elsewhere,
-    # the root station too (its ring is glued to the solid clamp); every station grid holds
-    # its spline grids by an RBE2
+    # the root station too (its ring is glued to the solid clamp)
     rbe3_ref = {r.refgrid for r in shell.rigid.values() if isinstance(r, Rbe3)}
-    rbe2_gn = {r.gn for r in shell.rigid.values() if isinstance(r, Rbe2)}
     for base in (300, 1300):
         st = sorted(g for g in stick.grids if base <= g < base + 30)
-        assert set(st) <= rbe2_gn
         assert set(st[:-1]) <= rbe3_ref and st[-1] not in rbe3_ref
-    # and the aero model (splines on the same grids) is the stick's
+    # the aero model has the stick's panels and splines (ids, boxes); the aileron, tail and
+    # fin splines are the stick's; the wing's other panels are surface splines
+    # (test_surface_splines_fig_4_4)
+    assert set(shell.aero.caero1) == set(stick.aero.caero1)
     assert set(shell.aero.splines) == set(stick.aero.splines)
     for sid, sp in stick.aero.splines.items():
+        sh = shell.aero.splines[sid]
+        np.testing.assert_array_equal(sh.boxes, sp.boxes)
+        if sh.card == sp.card:
+            np.testing.assert_array_equal(sh.grids, sp.grids)
+        else:
+            assert (sh.card, sp.card) == ("SPLINE1", "SPLINE2")
+            assert sh.caero % 100000 in (1, 1001, 3001)   # wing panels, not the aileron's
+
+
+def test_beam_splines_are_the_sticks():
+    # shell_splines="beam": the stick level's offset grids and SPLINE2 cards, unchanged
+    shell = build_xdia("backward", SHELL.replace(shell_splines="beam"))
+    stick = build_xdia("backward")
+    for g in (g for g in stick.grids if 330 <= g < 392 or 1330 <= g < 1392):
+        np.testing.assert_allclose(shell.grid_xyz_basic(g), stick.grid_xyz_basic(g),
+                                   atol=1e-12)
+    for sid, sp in stick.aero.splines.items():
+        assert shell.aero.splines[sid].card == sp.card
         np.testing.assert_array_equal(shell.aero.splines[sid].grids, sp.grids)
+
+
+def test_surface_splines_fig_4_4(shell):
+    # Sec. 4.1.1, figs. 4.3 / 4.4: per sector a node at the cover's bolt (mid-span of the
+    # sector, on the spar axis) held by an RBE3 on the translations of the surrounding spar
+    # shell nodes only, its 4 corner nodes RBE2 on it; SPLINE1 on these nodes.
+    from flutterlab.aero.build import build_aero
+    from flutterlab.examples.xdia.builder import _wing_planform
+    from flutterlab.fem.dofs import DofMap
+
+    p = SHELL
+    rbe3 = {r.refgrid: r for r in shell.rigid.values() if isinstance(r, Rbe3)}
+    rbe2 = {r.gn: r for r in shell.rigid.values() if isinstance(r, Rbe2)}
+    edges = np.linspace(p.wing_root_y, p.semi_span, p.n_sectors + 1)
+    for base, side, shell_ids in ((330, +1, range(3000, 4000)), (1330, -1, range(4000, 5000))):
+        pf = _wing_planform(p, side)
+        for k, (e0, e1) in enumerate(zip(edges[:-1], edges[1:], strict=True)):
+            bolt = base + 5 * k
+            np.testing.assert_allclose(shell.grid_xyz_basic(bolt), pf.spar(0.5 * (e0 + e1)),
+                                       atol=1e-12)
+            (w, comps, grids), = rbe3[bolt].groups
+            assert comps == "123" and grids and set(grids) <= set(shell_ids)
+            assert set(rbe2[bolt].gm) == {bolt + 1, bolt + 2, bolt + 3, bolt + 4}
+            y = np.abs([shell.grid_xyz_basic(bolt + j)[1] for j in range(1, 5)])
+            assert np.all((y > e0) & (y < e1))     # inside the sector: no coincident corners
+    # each wing panel's surface spline carries a linear field of its nodes, a + b x + c y
+    # along the panel's normal (3 deg dihedral), exactly to its boxes (the IPS reproduces
+    # planes: Harder & Desmarais 1972): rigid heave and pitch reach the air; the boxes' R2
+    # is the slope -b.  Tolerance: round-off of the IPS solve over ~30 nodes 9 mm..0.6 m
+    # apart (condition below 1e8: 1e-9 of fields of 1e-2)
+    dofmap = DofMap.from_model(shell)
+    ag = build_aero(shell, shell.aero, dofmap)
+    gids = np.array(sorted(shell.grids))
+    xyz = np.array([shell.grid_xyz_basic(g) for g in gids])
+    pts, normal = ag.box_points_basic(), ag.box_frames_basic()[:, 2]
+    a, b, c = 0.01, -0.02, 0.03
+    panels = 0
+    for sp in shell.aero.splines.values():
+        if sp.card != "SPLINE1" or sp.caero >= 320001:      # the fin's own surface splines
+            continue
+        rows = np.searchsorted(ag.mesh.box_id, sp.boxes)
+        n = normal[rows[0]]
+        np.testing.assert_allclose(normal[rows], np.broadcast_to(n, (rows.size, 3)), atol=1e-12)
+        u = np.zeros(dofmap.ndof)
+        u[dofmap.grid_dofs(gids)[:, :3]] = (a + b * xyz[:, :1] + c * xyz[:, 1:2]) * n
+        uk = ag.Gkg @ u
+        np.testing.assert_allclose(uk[2 * rows], a + b * pts[rows, 0] + c * pts[rows, 1],
+                                   atol=1e-9)
+        np.testing.assert_allclose(uk[2 * rows + 1], -b, atol=1e-9)
+        panels += 1
+    assert panels == 6                       # inboard, ahead of the aileron, outboard x 2
+    assert ag.covered.all()
 
 
 def _gpwg(model):
@@ -195,10 +266,11 @@ def test_solid_clamp_against_rigid(shell_modes):
 def test_shell_flutter_backward_and_forward():
     # PREDICTION (no parameter tuned to it).  Sec. 4.1.3 / 4.2: the plate model flutters with
     # the mass backward at 32.5 m/s (bending and symmetric torsion), none forward; its stick
-    # model at 45.5 m/s (sec. 2.4; reference.yaml ``flutter``).  flutterlab (solid clamp):
-    # 25.5 m/s at 6.41 Hz (rigid clamp: 24.1 m/s), the stick 36.7 m/s; forward none below 58.
-    # The shell level's own contribution, the stick-to-plate drop, is the document's: 25.5 /
-    # 36.7 = 0.69 against 32.5 / 45.5 = 0.71 (within 10 %).  The absolute speed inherits the
+    # model at 45.5 m/s (sec. 2.4; reference.yaml ``flutter``).  flutterlab (solid clamp,
+    # the surface splines of fig. 4.4): 25.1 m/s at 6.36 Hz (the stick's beam splines: 25.5;
+    # rigid clamp: 23.6), the stick 36.7 m/s; forward none below 58.  The shell level's own
+    # contribution, the stick-to-plate drop, is the document's: 25.1 / 36.7 = 0.68 against
+    # 32.5 / 45.5 = 0.71 (within 10 %).  The absolute speed inherits the
     # stick level's offset (36.7 against 45.5 m/s, -19 %: the common mass, pod and aero model),
     # hence the 25 % band on it.
     from flutterlab.flutter.sol145 import run_sol145

@@ -45,7 +45,10 @@ What is built (thesis sec. 2.2)
   the tip), see :func:`_wing_spar`; its wing root is the document's solid clamp
   (``XdiaParams.clamp = "solid"``: CHEXA semi-clamps glued to the spar's end, RBE2 to the
   fuselage beam, :func:`_solid_clamp`; the clamp alone: :func:`build_xdia_clamp`) or, with
-  ``"rigid"``, the root ring RBE2-clamped to the fuselage.
+  ``"rigid"``, the root ring RBE2-clamped to the fuselage; its wing splines are the document's
+  (``XdiaParams.shell_splines = "surface"``, figs. 4.3 / 4.4: SPLINE1 on a node per sector at
+  the cover's bolt, RBE3 on the surrounding shell rings, and the sector's corners,
+  :func:`_sector_spline_points`) or, with ``"beam"``, the stick level's.
 * Ailerons (sec. 2.2.4, fig. 2.17, table 2.1): a rigid body (RBE2) with a lumped CONM2; two
   coincident grid pairs at the hinge ends, in a hinge frame with y along the hinge; the *hinge*
   end ties Tx, Ty, Tz, the *sleeve* end Tx, Tz; the relative rotation about the hinge is the
@@ -83,8 +86,8 @@ forward: 5.315, 7.291 / 7.326 Hz [5.225, 7.107 / 7.136].  Flutter (PK, sea level
 backward 36.7 m/s at 6.6 Hz, the symmetric torsion coalescing with the bending (anti-symmetric
 branch 56.4 m/s) [stick 45.5, wind tunnel 41.5 m/s]; 32.4 m/s without structural damping;
 forward none up to 60 m/s [none].  Shell level (``wing_fidelity="shell"``): 5.488 / 6.697 /
-7.009 Hz [table 4.5: 5.589 / 6.851 / 6.867, the section tuned to them], flutter 25.5 m/s [plate
-model 32.5].
+7.009 Hz [table 4.5: 5.589 / 6.851 / 6.867, the section tuned to them], flutter 25.1 m/s with
+the surface splines of fig. 4.4, 25.5 with the stick's beam splines [plate model 32.5].
 
 Minor modelling constants (estimates, in the code): sector thickness 0.08 c in the sector
 inertia; the aileron actuator 0.02 m inboard of the aileron at 10 % chord behind the spar; the
@@ -103,7 +106,9 @@ sensors 22, 23, 25, 26, 2901, 2902, 2905, 2906.  SPOINTs 9001 (right aileron), 9
 right wing 100001 (inboard), 101001 (ahead of the aileron), 102001 (aileron), 103001
 (outboard); left wing 200001-203001 likewise; tailplane 300001/310001 and elevators
 301001/311001 (right/left); fin 320001, rudder 321001 (:func:`xdia_layout`).  Shell level:
-spar shell grids 3000+ (right) / 4000+ (left), CQUAD4 60001+ / 65001+; solid clamp grids
+spar shell grids 3000+ (right) / 4000+ (left), CQUAD4 60001+ / 65001+; surface-spline nodes
+330-359 / 1330-1359 (5 per sector, instead of the offset grids) and the centreline 390-391 /
+1390-1391; solid clamp grids
 5000+ / 6000+, CHEXA 70001+ / 75001+, glue CELAS2 80001+ / 85001+ (:data:`CLAMP_IDS`).
 """
 
@@ -222,6 +227,7 @@ class XdiaParams:
     n_sectors: int = 6
     wing_fidelity: str = "stick"
     clamp: str = "solid"
+    shell_splines: str = "surface"
     clamp_E: float = 72.0e9
     spar_web_width: float = 0.0155
     spar_web_height: float = 0.012
@@ -393,6 +399,11 @@ PARAM_STATUS: dict[str, tuple[str, str]] = {
                 "the fuselage beam; _solid_clamp, dimensions data/clamp_estimates.yaml) or "
                 "'rigid' (the spar's root ring RBE2 to the fuselage beam grid); the stick "
                 "level ignores it (sec. 2.2.2: RBE2 junction)"),
+    "shell_splines": _s("document", "the shell level's wing splines: 'surface' (sec. 4.1.1, "
+                        "figs. 4.3 / 4.4: SPLINE1 on a node per sector at its bolt, an RBE3 on "
+                        "the spar's surrounding shell rings, and the sector's 4 corners RBE2 on "
+                        "it; _sector_spline_points) or 'beam' (the stick level's SPLINE2 on the "
+                        "offset grids, sec. 2.2.3); the stick level ignores it"),
     "clamp_E": _s("document", "sec. 4.2: the clamp's Young modulus, 72 GPa 'the default value "
                   "associated with aluminum' (the document's updating lowers it to 45 GPa); "
                   "solid clamp only"),
@@ -762,6 +773,9 @@ def _check(p: XdiaParams, config: str) -> None:
                          field="wing_fidelity")
     if p.clamp not in ("solid", "rigid"):
         raise ModelError(f"clamp must be 'solid' or 'rigid', got {p.clamp!r}", field="clamp")
+    if p.shell_splines not in ("surface", "beam"):
+        raise ModelError(f"shell_splines must be 'surface' or 'beam', got {p.shell_splines!r}",
+                         field="shell_splines")
     if p.fuselage_balance not in ("distributed", "lumped"):
         raise ModelError(f"fuselage_balance must be 'distributed' or 'lumped', got "
                          f"{p.fuselage_balance!r}", field="fuselage_balance")
@@ -824,6 +838,9 @@ def _check(p: XdiaParams, config: str) -> None:
     for name, top in (("n_vt_elements", 19), ("n_ht_elements", 19), ("n_spar_elements", 26)):
         if getattr(p, name) > top:
             raise ModelError(f"at most {top} (grid id scheme)", field=name)
+    if p.wing_fidelity == "shell" and p.shell_splines == "surface" and p.n_sectors > 12:
+        raise ModelError("at most 12 with the shell level's surface splines (grid id scheme: "
+                         "5 spline nodes per sector)", field="n_sectors")
     c = np.asarray(p.cg, float)
     inertia = np.asarray(p.inertia_cg, float)
     if c.shape != (3,) or not np.all(np.isfinite(c)):
@@ -858,6 +875,13 @@ class _Side:
     eta: np.ndarray                 # spar stations (|y|)
     spar: list[int]                 # spar grid ids, root -> tip
     spline_grids: list[int] = field(default_factory=list)
+    # shell level: the spar's shell rings (grid ids, root -> tip) and their stations |y|
+    rings: list[list[int]] = field(default_factory=list)
+    ring_eta: list[float] = field(default_factory=list)
+    # shell level with surface splines: per sector (|y| from, |y| to, its 5 spline nodes), and
+    # the centreline nodes (RBE2 on the fuselage) of the boxes that cross the fuselage
+    sectors: list[tuple[float, float, tuple[int, ...]]] = field(default_factory=list)
+    centreline: tuple[int, ...] = ()
     # grids and components the builder ties to the fuselage beam grid by an RBE2 (None: the
     # root station grid, 123456); the solid clamp's fuselage-side end section (123)
     root: tuple[tuple[int, ...], str] | None = None
@@ -1036,7 +1060,8 @@ def _shell_spar(model: Model, ids: _Ids, p: XdiaParams, side: int, base: int) ->
             _rbe2(model, ids, g, ring)
         else:
             model.add_rigid(Rbe3(ids("rigid"), g, "123456", [(1.0, "123", tuple(ring))]))
-    s = _Side(side, "right" if side > 0 else "left", pf, eta, gids)
+    s = _Side(side, "right" if side > 0 else "left", pf, eta, gids, rings=rings,
+              ring_eta=ring_eta)
     if solid:
         s.root = (_solid_clamp(model, p, side, rings, eid), "123")
     return s
@@ -1288,7 +1313,7 @@ def _wing_masses(model: Model, ids: _Ids, p: XdiaParams, s: _Side) -> None:
     if sectors <= 0:
         raise ModelError(f"the spar ({spar_mass:.3f} kg), aileron and actuator outweigh the "
                          f"half wing ({p.half_wing_mass} kg)", field="spar_area")
-    edges = np.linspace(r, b, p.n_sectors + 1)
+    edges = _sector_edges(p)
     mid = 0.5 * (edges[:-1] + edges[1:])
     width = np.diff(edges)
     ya0 = r + p.aileron_span[0] * (b - r)
@@ -1424,6 +1449,61 @@ def _wing_spline_grids(model: Model, ids: _Ids, p: XdiaParams, s: _Side, base: i
     s.spline_grids += [c0, c1]
 
 
+#: the shell level's surface-spline nodes (sec. 4.1.1, figs. 4.3 / 4.4), modelling choices:
+#: ``inset``, the sector's corner nodes inside its span edges by this fraction of its width
+#: (adjacent sectors' corners must not coincide: two rigid sectors would give one point two
+#: displacements, a singular surface spline; the covers have gaps between them, sec. 2.1.2);
+#: ``rings``, the bolt node's RBE3 holds the translations of the shell ring nearest to it and
+#: of this many rings on either side ("the surrounding part of the spar")
+SECTOR_SPLINE = {"inset": 0.05, "rings": 1}
+
+
+def _sector_edges(p: XdiaParams) -> np.ndarray:
+    """|y| of the aerodynamic sectors' edges, root station -> tip (sec. 2.1.2: equal widths)."""
+    return np.linspace(p.wing_root_y, p.semi_span, p.n_sectors + 1)
+
+
+def _sector_spline_points(model: Model, ids: _Ids, p: XdiaParams, s: _Side, base: int,
+                          fuselage_grid: int) -> None:
+    """The shell level's spline nodes (sec. 4.1.1, figs. 4.3 / 4.4): per aerodynamic sector a
+    node on the spar axis at the sector's mid-span, "where the bolt connecting the cover and
+    the spar should be", an RBE3 on the 3 translations of the surrounding shell rings (no
+    rotations of the shell nodes are used); the sector's 4 corners (leading edge and trailing
+    edge, or the aileron hinge line where the aileron cuts the sector) RBE2 on it, the sector
+    being rigid.  These five nodes per sector (ids ``base + 5 k`` .. ``+ 4``) and the
+    centreline nodes ``base + 60``, ``+ 61`` (RBE2 on the fuselage, for the boxes that cross
+    it, as :func:`_wing_spline_grids`) are the SPLINE1 grids of :func:`_wing_aero`."""
+    pf = s.planform
+    r, b = p.wing_root_y, p.semi_span
+    ya0, ya1 = (r + f * (b - r) for f in p.aileron_span)
+    hinge = 1.0 - p.aileron_chord_fraction
+    ring_eta = np.asarray(s.ring_eta)
+    nr = int(SECTOR_SPLINE["rings"])
+    edges = _sector_edges(p)
+    for k, (e0, e1) in enumerate(zip(edges[:-1], edges[1:], strict=True)):
+        bolt = base + 5 * k
+        em = 0.5 * (e0 + e1)
+        model.add_grid(bolt, pf.spar(em))
+        j = int(np.argmin(np.abs(ring_eta - em)))
+        near = [g for ring in s.rings[max(0, j - nr):j + nr + 1] for g in ring]
+        model.add_rigid(Rbe3(ids("rigid"), bolt, "123456", [(1.0, "123", tuple(near))]))
+        d = SECTOR_SPLINE["inset"] * (e1 - e0)
+        corners = []
+        for e in (e0 + d, e1 - d):
+            te = hinge if ya0 < e < ya1 else 1.0
+            for frac in (0.0, te):
+                g = bolt + 1 + len(corners)
+                model.add_grid(g, pf.at(e, frac))
+                corners.append(g)
+        _rbe2(model, ids, bolt, corners)
+        s.sectors.append((float(e0), float(e1), (bolt, *corners)))
+    c0, c1 = base + 60, base + 61
+    model.add_grid(c0, pf.at(0.0, 0.0))
+    model.add_grid(c1, pf.at(0.0, hinge))
+    _rbe2(model, ids, fuselage_grid, [c0, c1])
+    s.centreline = (c0, c1)
+
+
 def _sensors(model: Model, ids: _Ids, p: XdiaParams, s: _Side) -> None:
     """Accelerometer grids (fig. 3.6): leading and trailing edge at the tip (outboard of the
     aileron), and two ahead of the aileron hinge at its ends.  Positions are estimates."""
@@ -1445,7 +1525,10 @@ def _sensors(model: Model, ids: _Ids, p: XdiaParams, s: _Side) -> None:
 def _wing_aero(am: AeroModel, p: XdiaParams, s: _Side, eid0: int, set_wing, set_ail,
                cid_spline: int, cid_hinge: int, spline_id) -> np.ndarray:
     """CAERO1 panels of one wing: inboard (crossing the fuselage), ahead of the aileron,
-    aileron, outboard; SPLINE2 on the offset grids.  Returns the aileron box ids."""
+    aileron, outboard; SPLINE2 on the offset grids, or (the shell level's surface splines,
+    ``s.sectors`` set by :func:`_sector_spline_points`) SPLINE1 on the spline nodes of the
+    sectors the panel overlaps (and the centreline nodes for the inboard panel); the aileron
+    keeps its SPLINE2 on its own grids.  Returns the aileron box ids."""
     pf = s.planform
     r, b = p.wing_root_y, p.semi_span
     e0 = r + p.aileron_span[0] * (b - r)
@@ -1462,6 +1545,7 @@ def _wing_aero(am: AeroModel, p: XdiaParams, s: _Side, eid0: int, set_wing, set_
         (eid0 + 3000, e1, b, 0.0, 1.0, nout, nc, set_wing, cid_spline),
     ]
     for eid, ea, eb, f0, f1, nsp, nch, grids, cid in panels:
+        surface = bool(s.sectors) and eid != eid0 + 2000
         if s.side < 0:            # left wing: point 1 outboard so that the normal is +z
             ea, eb = eb, ea
         p1 = pf.at(ea, f0)
@@ -1471,6 +1555,14 @@ def _wing_aero(am: AeroModel, p: XdiaParams, s: _Side, eid0: int, set_wing, set_
         am.caero1[eid] = Caero1(eid, 1, 0, p1, x12, p4, x43, nspan=nsp, nchord=nch)
         boxes = np.arange(eid, eid + nsp * nch)
         sid = spline_id()
+        if surface:
+            lo, hi = min(ea, eb), max(ea, eb)
+            nodes = [g for e0, e1, gs in s.sectors if e0 < hi and e1 > lo for g in gs]
+            if lo == 0.0:
+                nodes += list(s.centreline)
+            am.splines[sid] = Spline(sid, "SPLINE1", eid, boxes, np.asarray(nodes, int),
+                                     dz=0.0)
+            continue
         am.splines[sid] = Spline(sid, "SPLINE2", eid, boxes, np.asarray(grids, int), dz=0.0,
                                  dtor=1.0, cid=cid, dthx=-1.0, dthy=-1.0)
     return np.arange(eid0 + 2000, eid0 + 2000 + na * nca)
@@ -1837,7 +1929,10 @@ def build_xdia(config: str = "backward", params: XdiaParams | None = None) -> Mo
         _wing_masses(model, ids, p, s)
         _pod(model, ids, p, s, 500 + off, config)
         ail = _aileron(model, ids, p, s, 600 + off, cid_ail, spt)
-        _wing_spline_grids(model, ids, p, s, 330 + off, wing_grid)
+        if p.wing_fidelity == "shell" and p.shell_splines == "surface":
+            _sector_spline_points(model, ids, p, s, 330 + off, wing_grid)
+        else:
+            _wing_spline_grids(model, ids, p, s, 330 + off, wing_grid)
         _sensors(model, ids, p, s)
         xyz = s.planform.spar(s.eta)
         model.add_coord(_frame(cid_sp, xyz[0], xyz[-1] - xyz[0], (1.0, 0.0, 0.0)))
