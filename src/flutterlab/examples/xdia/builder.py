@@ -1442,11 +1442,18 @@ def _wing_spline_grids(model: Model, ids: _Ids, p: XdiaParams, s: _Side, base: i
         _rbe2(model, ids, spar, [g, g + 1])
         s.spline_grids += [g, g + 1]
         g += 2
-    c0, c1 = base + 60, base + 61
-    model.add_grid(c0, pf.at(0.0, 0.0))
-    model.add_grid(c1, pf.at(0.0, hinge))
-    _rbe2(model, ids, fuselage_grid, [c0, c1])
-    s.spline_grids += [c0, c1]
+    s.spline_grids += _centreline_grids(model, ids, p, s, base, fuselage_grid)
+
+
+def _centreline_grids(model: Model, ids: _Ids, p: XdiaParams, s: _Side, base: int,
+                      fuselage_grid: int) -> list[int]:
+    """Spline grids ``base + 60`` / ``+ 61`` at the centreline (leading edge and hinge line),
+    RBE2 on the fuselage, for the wing boxes that cross the fuselage (sec. 2.2.3, fig. 2.15)."""
+    c = [base + 60, base + 61]
+    for g, frac in zip(c, (0.0, 1.0 - p.aileron_chord_fraction), strict=True):
+        model.add_grid(g, s.planform.at(0.0, frac))
+    _rbe2(model, ids, fuselage_grid, c)
+    return c
 
 
 #: the shell level's surface-spline nodes (sec. 4.1.1, figs. 4.3 / 4.4), modelling choices:
@@ -1471,8 +1478,7 @@ def _sector_spline_points(model: Model, ids: _Ids, p: XdiaParams, s: _Side, base
     rotations of the shell nodes are used); the sector's 4 corners (leading edge and trailing
     edge, or the aileron hinge line where the aileron cuts the sector) RBE2 on it, the sector
     being rigid.  These five nodes per sector (ids ``base + 5 k`` .. ``+ 4``) and the
-    centreline nodes ``base + 60``, ``+ 61`` (RBE2 on the fuselage, for the boxes that cross
-    it, as :func:`_wing_spline_grids`) are the SPLINE1 grids of :func:`_wing_aero`."""
+    centreline nodes (:func:`_centreline_grids`) are the SPLINE1 grids of :func:`_wing_aero`."""
     pf = s.planform
     r, b = p.wing_root_y, p.semi_span
     ya0, ya1 = (r + f * (b - r) for f in p.aileron_span)
@@ -1497,11 +1503,7 @@ def _sector_spline_points(model: Model, ids: _Ids, p: XdiaParams, s: _Side, base
                 corners.append(g)
         _rbe2(model, ids, bolt, corners)
         s.sectors.append((float(e0), float(e1), (bolt, *corners)))
-    c0, c1 = base + 60, base + 61
-    model.add_grid(c0, pf.at(0.0, 0.0))
-    model.add_grid(c1, pf.at(0.0, hinge))
-    _rbe2(model, ids, fuselage_grid, [c0, c1])
-    s.centreline = (c0, c1)
+    s.centreline = tuple(_centreline_grids(model, ids, p, s, base, fuselage_grid))
 
 
 def _sensors(model: Model, ids: _Ids, p: XdiaParams, s: _Side) -> None:
