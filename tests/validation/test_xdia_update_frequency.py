@@ -114,8 +114,9 @@ def test_predicted_backward_flutter_speed_within_5_percent(backward, ref):
                    "frequency is 6.88 Hz (+14.7 %), the bending (5.2 Hz) and the symmetric "
                    "torsion do not merge; the pods' aerodynamics (--pod-aero on, NASTRAN's "
                    "interference elements) leaves it at 6.86 Hz, the shell level's design at "
-                   "6.78 Hz, and no estimate within its range (elastic axis, sector CG, the "
-                   "slide's centre) moves it by more than 0.16 Hz (docs/validation.md)")
+                   "6.78 Hz, and every estimate scanned (elastic axis, sector CG, the slide's "
+                   "centre, pod bolts and inertia, planform) trades onset speed for "
+                   "frequency: 6.78-7.00 Hz at onsets of 40-43 m/s (docs/validation.md)")
 def test_predicted_flutter_frequency_within_8_percent_of_6_hz(backward):
     # sec. 7.2.1 / fig. 7.2: one merged bending-torsion peak near 6 Hz at 41.5 m/s
     on = [c for c in backward["crossings"] if c["kind"] == "flutter"
