@@ -1560,7 +1560,7 @@ def _wing_aero(am: AeroModel, p: XdiaParams, s: _Side, eid0: int, set_wing, set_
         if surface:
             lo, hi = min(ea, eb), max(ea, eb)
             nodes = [g for e0, e1, gs in s.sectors if e0 < hi and e1 > lo for g in gs]
-            if lo == 0.0:
+            if eid == eid0:                   # the inboard panel crosses the fuselage
                 nodes += list(s.centreline)
             am.splines[sid] = Spline(sid, "SPLINE1", eid, boxes, np.asarray(nodes, int),
                                      dz=0.0)
