@@ -239,9 +239,12 @@ def gvt_status(mode: int, config: str, wing: str, info) -> tuple[str, str]:
     if wing == "shell":
         return "prediction", ("the spar section was tuned to the document's plate model (table "
                               "4.5), not to the GVT")
+    if config == "backward" and mode == 5:
+        return "calibrated", ("nominal EI_flap tuned to it (5.20 Hz: table 2.2 and GVT table "
+                              "3.4; PARAM_STATUS)")
     if config == "backward":
-        return "calibrated", ("nominal EI_flap / GJ tuned to it (table 2.2, GVT table 3.4; "
-                              "PARAM_STATUS)")
+        return "calibrated", ("nominal GJ tuned to the document's stick model's torsions "
+                              "(table 2.2: 7.33 / 7.47 Hz), not to this GVT frequency; PARAM_STATUS")
     return "prediction", "EI_flap / GJ tuned on the backward configuration"
 
 
