@@ -108,6 +108,33 @@ def test_density_law_counts_other_elements_of_the_material():
     assert total_mass(sp.apply(np.array([4.5e-3]))) == pytest.approx(m0, rel=1e-13)
 
 
+def test_density_law_holds_the_material_mass_not_the_nsm():
+    """The law keeps rho V of the material: non-structural mass (a CROD's element NSM, a
+    PCOMP's and a PSHEAR's NSM) is not material volume and stays as it is.  It was counted as
+    volume for PCOMP, PSHEAR and CROD, so the density came out wrong and the mass drifted."""
+    from flutterlab.model.cards import Crod, Cshear, Cshell, Pcomp, Pshear
+
+    md = three_group_plate(4, 2)
+    md.add_element(Crod(900, None, 5, 10, mid=1, A=1e-5, nsm=0.4))
+    md.add_property(Pcomp(8, (1, 1), (1e-3, 1e-3), (0.0, 90.0), nsm=2.0))
+    md.add_element(Cshell(901, 8, (1, 2, 7, 6)))
+    md.add_property(Pshear(9, 1, 1e-3, nsm=1.5))
+    md.add_element(Cshear(902, 9, (2, 3, 8, 7)))
+    sp = DesignSpace(md, [DesignVariable("t2", 1e-3, 5e-3, targets=T("PSHELL", 2, "T"))],
+                     laws=[DensityLaw(1)])
+    m0 = total_mass(md)
+    new = sp.apply(np.array([4.5e-3]))
+    assert total_mass(new) == pytest.approx(m0, rel=1e-13)
+    # the material volume the law holds: plate strips (2, 1, 1 columns of 4 quads), the
+    # rod, the laminate's 2 mm and the shear panel (elements of the 0.6 x 0.4 plate's 4 x 2 mesh)
+    a = 0.6 * 0.4 / 8
+    fixed = 1e-5 * np.linalg.norm(md.grid_xyz_basic(10) - md.grid_xyz_basic(5)) \
+        + a * 2e-3 + a * 1e-3
+    vol0 = 2 * a * (2 * 2e-3 + 2.5e-3 + 3e-3) + fixed
+    vol = 2 * a * (2 * 2e-3 + 4.5e-3 + 3e-3) + fixed
+    assert new.materials[1].rho == pytest.approx(2700.0 * vol0 / vol, rel=1e-12)
+
+
 def test_thesis_eq_4_5_is_the_exact_law_to_first_order():
     """Eq. 4.5 (rho = sum c_i / t_i, c_i = V_i/V_tot t_nom,i rho_nom) gives rho_nom at the
     nominal design, agrees with the exact law to first order, and its mass drift is second

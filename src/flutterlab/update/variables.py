@@ -634,14 +634,9 @@ def material_volumes(model: Model, mid: int, pids: np.ndarray):
     """
     unit = {k: dataclasses.replace(m, rho=1.0 if k == mid else 0.0)
             for k, m in model.materials.items()}
-    props = {}
-    for k, p in model.properties.items():
-        if isinstance(p, Pshell | Pbar | Prod):
-            p = dataclasses.replace(p, nsm=0.0)
-        elif hasattr(p, "nsm") and isinstance(p.nsm, tuple):
-            p = dataclasses.replace(p, nsm=(0.0, 0.0), nsi=(0.0, 0.0))
-        props[k] = p
-    structural = {e_id: e for e_id, e in model.elements.items() if not isinstance(e, Celas)}
+    props = {k: _without_nsm(p) for k, p in model.properties.items()}
+    structural = {e_id: _without_nsm(e) for e_id, e in model.elements.items()
+                  if not isinstance(e, Celas)}
 
     def volume(elements: Mapping, properties: Mapping) -> float:
         sub = _submodel(model, unit, properties, elements, {})
@@ -665,6 +660,17 @@ def material_volumes(model: Model, mid: int, pids: np.ndarray):
     others = {k: e for k, e in structural.items() if getattr(e, "pid", None) not in pid_set}
     v_fixed = volume(others, props) if others else 0.0
     return parts, slope, v_fixed
+
+
+def _without_nsm(card):
+    """``card`` with its non-structural mass fields zeroed (NSM of every property or element
+    that has one, PBEAM's NSM / NSI at both ends): what is left is the material's mass."""
+    changes = {}
+    for name in ("nsm", "nsi"):
+        v = getattr(card, name, None)
+        if v is not None:
+            changes[name] = tuple(0.0 for _ in v) if isinstance(v, tuple) else 0.0
+    return dataclasses.replace(card, **changes) if changes else card
 
 
 def _submodel(model: Model, materials, properties, elements, masses) -> Model:
