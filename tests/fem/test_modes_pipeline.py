@@ -172,6 +172,50 @@ def test_guyan_reduction_of_spring_chain():
     np.testing.assert_allclose(modes.eigenvalues, np.linalg.eigvalsh(K), rtol=1e-10)
 
 
+def solid_bar(n=20, L=1.0, h=0.05, ps=""):
+    """Free-free CHEXA bar along x, ``n`` x 1 x 1 elements of an h x h section."""
+    from flutterlab.model.cards import Csolid, Psolid
+
+    m = Model()
+    m.add_material(Mat1(1, E, None, NU, RHO))
+    m.add_property(Psolid(1, 1))
+    gid = lambda i, j, k: 1 + i + (n + 1) * (j + 2 * k)  # noqa: E731
+    for k in range(2):
+        for j in range(2):
+            for i in range(n + 1):
+                m.add_grid(gid(i, j, k), [L * i / n, h * j, h * k], ps=ps)
+    for i in range(n):
+        m.add_element(Csolid(i + 1, 1, (gid(i, 0, 0), gid(i + 1, 0, 0), gid(i + 1, 1, 0),
+                                        gid(i, 1, 0), gid(i, 0, 1), gid(i + 1, 0, 1),
+                                        gid(i + 1, 1, 1), gid(i, 1, 1))))
+    return m
+
+
+@pytest.mark.parametrize("ps", ["456", ""])
+def test_free_free_solid_has_six_rigid_modes(ps):
+    # A solid's grids have no rotational stiffness: PS 456 (or AUTOSPC) holds the rotations,
+    # and a rigid rotation of the solid moves its translations only.  Such zero roots are
+    # rigid-body modes (flutterlab refused every free-free solid model as a mechanism before).
+    modes = solve_modes(solid_bar(ps=ps), 20)
+    assert modes.info.n_rigid == 6
+    assert np.all(np.abs(modes.freq_hz[:6]) < 1e-3 * modes.freq_hz[6])
+    # first axial mode of a free-free bar: f = sqrt(E / rho) / (2 L) (Blevins, Formulas for
+    # Natural Frequency and Mode Shape, tab. 8-16; lateral inertia (Rayleigh-Love) lowers it by
+    # (nu pi r_g / L)^2 / 2 ~ 1e-4 here); 20 linear elements: -0.13 % (2542.5 Hz against 2545.9)
+    sb = modes.shapes_basic()
+    axial = [j for j in range(6, 20)
+             if np.linalg.norm(sb[:, 0, j]) > 0.9 * np.linalg.norm(sb[:, :3, j])]
+    assert axial, "no axial mode among the first 14 elastic modes"
+    f = np.sqrt(E / RHO) / 2.0
+    assert modes.freq_hz[axial[0]] == pytest.approx(f, rel=5e-3)
+
+
+def test_free_free_solid_same_with_ps_or_autospc():
+    a = solve_modes(solid_bar(ps="456"), 12).freq_hz[6:]
+    b = solve_modes(solid_bar(), 12).freq_hz[6:]
+    np.testing.assert_allclose(a, b, rtol=1e-9)
+
+
 def test_mechanism_is_an_error():
     # two rigid bodies joined by a pin about z: the relative rotation has zero stiffness -> a
     # zero-frequency mode that is not rigid-body motion

@@ -339,13 +339,17 @@ def _solve_modes(model, nmodes, subcase, method_id, gm, red, strict=False):
         notes.append(f"{nmodes} modes asked for, the a-set has only {n_a} DOFs: {lam.size} modes")
     n_rigid = int(zero.sum())
     if n_rigid:
-        D = rigid_body_matrix(gm.dofmap, gm.geom, np.zeros(3))
+        # a zero root is a rigid-body mode when it is a rigid motion on the DOFs the
+        # constraints leave (T rows not all zero): a DOF held by SPC / PS / AUTOSPC without
+        # stiffness of its own (a solid's grid rotations on PS 456) stays 0 in a rigid mode
+        free = np.flatnonzero(np.asarray(abs(T).sum(axis=1)).ravel() > 0)
+        D = rigid_body_matrix(gm.dofmap, gm.geom, np.zeros(3))[free]
         for j in np.flatnonzero(zero):
-            u = phi_g[:, j]
+            u = phi_g[free, j]
             coef, *_ = np.linalg.lstsq(D, u, rcond=None)
             err = np.linalg.norm(D @ coef - u) / max(np.linalg.norm(u), 1e-300)
             if err > 1e-3:
-                d = int(np.argmax(np.abs(u - D @ coef)))
+                d = int(free[np.argmax(np.abs(u - D @ coef))])
                 pid, comp = int(gm.dofmap.dof_point[d]), int(gm.dofmap.dof_comp[d])
                 raise ModelError(
                     f"mechanism: mode {j + 1} has zero stiffness but is not a rigid-body motion "
