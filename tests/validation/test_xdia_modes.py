@@ -133,9 +133,36 @@ def test_first_bending_then_two_close_torsions_forward(modes, ref):
     assert abs(f[6] - f[5]) < 0.5 and 5.0 < f[4] < f[5] < f[6] < 9.0
 
 
+_TAIL = ("tailplane_bending", "fin_bending", "tail_fore_aft")
+
+
+def _tail_shapes(config="backward"):
+    """Kinetic-energy descriptions of modes 8-10 (:func:`describe_modes`)."""
+    from flutterlab.examples.xdia.gvt_pairing import describe_modes
+
+    m = build_xdia(config)
+    return describe_modes(m, solve_modes(m, 20))[7:10]
+
+
 def test_tail_modes(modes, ref):
-    # table 2.2 modes 8-10 (8.079 / 8.793 / 8.938 Hz: fin bending, fin torsion, tailplane
-    # bending in the descriptions of sec. 4.1.3) within 2 %
+    # CALIBRATED: vt_EI_lateral, vt_GJ and ht_EI_flap are tuned to table 2.2 modes 8-10
+    # (8.079 / 8.793 / 8.938 Hz, PARAM_STATUS), held within 2 %.  The three are tail modes: at
+    # least half of each one's kinetic energy in the fin and the tailplane
     mm = modes["backward"]
     tab = ref["numerical_frequencies_hz"]["stick_backward"]
     np.testing.assert_allclose(mm.freq_hz[7:10], tab[7:10], rtol=0.02)
+    for d in _tail_shapes():
+        assert sum(d.shares[k] for k in _TAIL) > 0.5, d.text
+
+
+@pytest.mark.xfail(strict=True, reason="the model's modes 8-10 are the tailplane's anti-"
+                   "symmetric and symmetric bending (87 / 95 % of the kinetic energy) and a fin "
+                   "bending (48 %, with the wing's anti-symmetric bending); its fin torsion "
+                   "(the tailplane yawing) is shared by mode 10 and mode 12 (14.3 Hz).  The "
+                   "tail's sections are estimates: the tuning matched table 2.2's frequencies, "
+                   "not these shapes")
+def test_tail_modes_have_the_documents_shapes():
+    # sec. 4.1.3 describes the plate model's modes 8-10 as fin bending, fin ("tail vertical
+    # plane") torsion and tailplane bending; table 4.7 pairs the torsion with GVT 5 (9.11 Hz)
+    main = {max(_TAIL, key=lambda k: d.shares[k]) for d in _tail_shapes()}
+    assert main == set(_TAIL)

@@ -488,10 +488,15 @@ PARAM_STATUS: dict[str, tuple[str, str]] = {
     "elevator_mass": _s("estimate", "per elevator"),
     "rudder_mass": _s("estimate", "rudder"),
     "tail_actuator_mass": _s("estimate", "elevator linear actuator / rudder motor (sec. 2.1.3)"),
-    "vt_EI_lateral": _s("tuned", "fin bending near 8.1 Hz (table 2.2 mode 8; sec. 4.1.3)"),
+    "vt_EI_lateral": _s("tuned", "with vt_GJ and ht_EI_flap, modes 8-10 at table 2.2's 8.08 / "
+                          "8.79 / 8.94 Hz (frequencies only: the model's modes there are two "
+                          "tailplane bendings and a fin bending, sec. 4.1.3 describes fin "
+                          "bending, fin torsion, tailplane bending; test_xdia_modes.py)"),
     "vt_EI_chord": _s("estimate", "fin in-plane stiffness"),
-    "vt_GJ": _s("tuned", "fin torsion near 8.8 Hz (table 2.2 mode 9)"),
-    "ht_EI_flap": _s("tuned", "tailplane bending near 9 Hz (table 2.2 modes 10-11)"),
+    "vt_GJ": _s("tuned", "table 2.2 modes 8-10 (see vt_EI_lateral): it sets the model's "
+                  "mode 8, the tailplane's anti-symmetric bending, which loads the swept fin "
+                  "in torsion; the fin's torsion (tailplane yaw) is shared by modes 10 and 12"),
+    "ht_EI_flap": _s("tuned", "tailplane bending, table 2.2 modes 8-10 (see vt_EI_lateral)"),
     "ht_EI_chord": _s("estimate", "tailplane in-plane stiffness"),
     "ht_GJ": _s("estimate", "tailplane torsion"),
     "tail_E": _s("estimate", "aluminium (sec. 2.1.1)"),
