@@ -171,7 +171,15 @@ def test_comparison_rows_of_the_shell_level():
     doc = {"reference": {"mass_total_kg": ref["model"]["mass_total_kg"],
                          "cg_m": ref["model"]["cg_m"], "inertia_kgm2": ref["model"]["inertia_kgm2"],
                          "frequencies_hz": ref["numerical_frequencies_hz"]["plate_backward"],
-                         "flutter_experimental_backward_mps": 41.5},
+                         "flutter_experimental_backward_mps": 41.5,
+                         "tunnel_peaks_hz": {k: ref["open_loop_peak_frequencies_hz"][k] for k
+                                             in ("speeds_mps", "bending_tunnel",
+                                                 "torsion_tunnel")}},
+           # PK points of the bending (mode 5) and symmetric torsion (mode 7); none at 40 m/s
+           "subcases": [{"points": [{"mode": m, "velocity": v, "frequency_hz": fr}
+                                    for m, v, fr in ((5, 20.0, 5.3), (5, 30.0, 5.5),
+                                                     (7, 20.0, 7.6), (7, 30.0, 7.3),
+                                                     (6, 40.0, 7.0))]}],
            "mass": {"total": 59.42, "cg": [-0.779, 0.0, 0.077],
                     "inertia_cg": ref["model"]["inertia_kgm2"]},
            "crossings": [{"direction": "onset", "kind": "flutter", "velocity": 33.7,
@@ -191,6 +199,15 @@ def test_comparison_rows_of_the_shell_level():
     # its GVT rows predictions
     assert plate["status"] == "calibrated"
     assert rows["mode 6 torsion, anti-symmetric / GVT 2"]["status"] == "prediction"
+    # the in-wind frequencies against the tunnel's chirp peaks (fig. 7.8): predictions; a
+    # speed the sweep does not hold has no model value and says so
+    wind = rows["mode 7 symmetric torsion at 30 m/s (PK)"]
+    assert (wind["model"], wind["document"], wind["status"]) == (7.3, 7.053, "prediction")
+    assert wind["source"].endswith("fig. 7.8")
+    assert rows["mode 5 first bending at 20 m/s (PK)"]["error_pct"] == pytest.approx(
+        100 * (5.3 / 5.253 - 1))
+    gap = rows["mode 5 first bending at 40 m/s (PK)"]
+    assert gap["model"] is None and "not a velocity of the sweep" in gap["basis"]
     # the updated shell: its GVT rows are targets, the document's run 1 (table 4.9) a prediction
     from flutterlab.examples.xdia.updated import update_info
 

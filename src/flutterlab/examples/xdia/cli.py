@@ -151,8 +151,10 @@ def xdia_report(config: str = "backward", updated: bool | str = False,
             "flutter_stick_backward_mps": ref["flutter"]["stick_backward_mps"],
             "flutter_experimental_backward_mps": ref["flutter"]["experimental_backward_mps"],
             "flutter_experimental_backward_hz": TUNNEL_FLUTTER_HZ,
+            "tunnel_peaks_hz": {k: ref["open_loop_peak_frequencies_hz"][k] for k in
+                                ("speeds_mps", "bending_tunnel", "torsion_tunnel")},
             "source": "reference document tables 2.2/2.3 (stick) or 4.5/4.6 (shell), 4.4, "
-                      "fig. 4.7, sec. 2.4, 3.1.2, 7.2.1"},
+                      "fig. 4.7, sec. 2.4, 3.1.2, 7.2.1, fig. 7.8"},
     }
     doc["pod_aero"] = _pod_aero_change(doc, config, design, params, modes)
     doc["inertia_bound"] = lateral_moment_bound(
@@ -248,6 +250,28 @@ def gvt_status(mode: int, config: str, wing: str, info) -> tuple[str, str]:
     return "prediction", "EI_flap / GJ tuned on the backward configuration"
 
 
+def _in_wind_rows(doc: dict, info) -> list[dict]:
+    """The PK frequencies of the bending (mode 5) and the symmetric torsion (mode 7, the
+    flutter mode) at the tunnel's open-loop sweep speeds against its chirp peaks (fig. 7.8,
+    mass backward): predictions; a PK frequency and a response peak agree where the damping is
+    small (a few %)."""
+    peaks = doc["reference"]["tunnel_peaks_hz"]
+    points = doc["subcases"][0]["points"] if doc["subcases"] else []
+    basis = ("in no objective (the update's flutter speed was)" if info is not None
+             and info.flutter_is_target else "in no objective, tuned to nothing")
+    rows = []
+    for mode, name, key in ((5, "first bending", "bending_tunnel"),
+                            (7, "symmetric torsion", "torsion_tunnel")):
+        for v, f_tunnel in zip(peaks["speeds_mps"], peaks[key], strict=True):
+            f = [p["frequency_hz"] for p in points
+                 if p["mode"] == mode and abs(p["velocity"] - v) < 1e-9]
+            rows.append(_row(f"mode {mode} {name} at {v:g} m/s (PK)",
+                             float(f[0]) if f else None, float(f_tunnel), "Hz", "prediction",
+                             basis if f else f"{v:g} m/s is not a velocity of the sweep",
+                             "wind tunnel chirp peak, mass backward, fig. 7.8"))
+    return rows
+
+
 def comparison_rows(doc: dict, freq_hz, config: str, wing: str, info) -> list[dict]:
     """Every number of the X-DIA report compared with the reference document, with its status.
 
@@ -328,6 +352,7 @@ def comparison_rows(doc: dict, freq_hz, config: str, wing: str, info) -> list[di
                          "Hz", "prediction", "in no objective, tuned to nothing",
                          "wind tunnel, one merged peak near 6 Hz at 41.5 m/s, sec. 7.2.1 / "
                          "fig. 7.2"))
+        rows += _in_wind_rows(doc, info)
     else:
         below = c is not None and c["velocity"] <= 40.0
         rows.append(_row("flutter below 40 m/s, mass forward",
