@@ -63,12 +63,17 @@ def _show_warning(message, category, filename, lineno, file=None, line=None) -> 
     typer.echo(f"flutterlab: warning: {message}", err=True)
 
 
-def _check_outputs(force: bool, out: Path | None = None, plot: Path | None = None) -> None:
-    """Refuse unwritable outputs before any work (``--out`` a file, ``--plot`` a folder)."""
+def _check_outputs(force: bool, out: Path | None = None, plot: Path | None = None,
+                   plot_files=()) -> None:
+    """Refuse unwritable outputs before any work: ``--out`` a file, ``--plot`` a folder that
+    holds none of the command's plot files ``plot_files`` (names or glob patterns) unless
+    ``force``."""
+    from flutterlab.io.results import check_plot_files
+
     if out is not None:
         check_output_path(out, force)
     if plot is not None:
-        check_output_path(plot, kind="dir")
+        check_plot_files(plot, plot_files, force)
 
 
 def _read_deck(deck: Path, ignore_unsupported: bool, ignore_cards: str | None):
@@ -174,7 +179,8 @@ def flutter(
                               help="write V-g / V-f (k-g) plots into DIR (created if missing)"),
     out: Path = typer.Option(None, "--out", metavar="FILE",
                              help="save the flutter results (JSON file)"),
-    force: bool = typer.Option(False, "--force", help="overwrite --out if it exists"),
+    force: bool = typer.Option(False, "--force",
+                               help="overwrite --out and the plot files if they exist"),
     modes_list: str = typer.Option(None, "--modes", metavar="N,N,...",
                                    callback=int_list(1, "5,10,20"),
                                    help="retained-mode study: mode counts, each from 1 to the "
@@ -205,7 +211,7 @@ def flutter(
     from flutterlab.io.inputs import check_input_file, read_op2_modes
     from flutterlab.io.results import atomic_write
 
-    _check_outputs(force, out, plot)
+    _check_outputs(force, out, plot, FLUTTER_PLOTS)
     if op2 is not None:
         check_input_file(op2, "OP2 file")
     model = _read_deck(deck, ignore_unsupported, ignore_cards)
@@ -275,6 +281,11 @@ def _echo_written(plots: list[Path], out: Path | None) -> None:
         typer.echo(f"results saved to {out}")
 
 
+#: the plot files of ``flutterlab flutter`` / ``aero`` (names by subcase, modes and loop)
+FLUTTER_PLOTS = ("vg_*.png", "kg_*.png")
+AERO_PLOTS = ("aero_mesh.png",)
+
+
 def _flutter_plots(plot: Path, runs) -> list[Path]:
     """V-g / V-f (and k-g for K/KE) per subcase and loop, and the retained-mode overlay."""
     from flutterlab.report.vg import plot_kg, plot_modes_study, plot_vg
@@ -309,7 +320,8 @@ def aero(
                               help="write the aero mesh + a splined mode into DIR"),
     out: Path = typer.Option(None, "--out", metavar="FILE",
                              help="save Qhh/Qhc and the modes (HDF5)"),
-    force: bool = typer.Option(False, "--force", help="overwrite --out if it exists"),
+    force: bool = typer.Option(False, "--force",
+                               help="overwrite --out and the plot file if they exist"),
     ignore_unsupported: bool = typer.Option(False, "--ignore-unsupported",
                                             help="list and skip unsupported cards that change "
                                                  "no result"),
@@ -324,7 +336,7 @@ def aero(
     from flutterlab.io.results import save_gaf
     from flutterlab.pipeline import aeroelastic_model
 
-    _check_outputs(force, out, plot)
+    _check_outputs(force, out, plot, AERO_PLOTS)
     model = _read_deck(deck, ignore_unsupported, ignore_cards)
     _set_interference(model, interference)
     am = model.aero
@@ -458,7 +470,8 @@ def xdia(config: str = typer.Option("backward", "--config", metavar="backward|fo
                                            "onset without them"),
          as_json: bool = typer.Option(False, "--json", help="print JSON"),
          plot: Path = typer.Option(None, "--plot", metavar="DIR",
-                                   help="write V-g/V-f, mode and MAC plots into DIR")
+                                   help="write V-g/V-f, mode and MAC plots into DIR"),
+         force: bool = typer.Option(False, "--force", help="overwrite the plot files")
          ) -> None:
     """The built-in X-DIA model: modes, mass/CG/inertia, flutter points 10-60 m/s, and which
     numbers are predictions and which were calibrated."""
@@ -467,7 +480,7 @@ def xdia(config: str = typer.Option("backward", "--config", metavar="backward|fo
     if design is not None and not updated:
         raise typer.BadParameter(f"{design!r} names an updated design: give --updated {design}",
                                  param_hint="'[frequency|flutter]'")
-    _check_outputs(False, plot=plot)
+    _check_outputs(force, plot=plot, plot_files=(f"xdia_{config}_*.png",))
     xdia_command(config, design or updated, as_json, plot, wing=wing, pod_aero=pod_aero)
 
 

@@ -92,6 +92,16 @@ def test_flutter_and_aero_print_what_they_wrote(wing, tmp_path):
     assert res.exit_code == 0, res.output
     assert f"plot written: {tmp_path / 'a' / 'aero_mesh.png'}" in res.stdout
     assert f"saved to {tmp_path / 'q.h5'}" in res.stdout
+    # a second run into the same folder needs --force, which overwrites the plot (atomically:
+    # no temporary file is left) and keeps the user's other files
+    (tmp_path / "p" / "mine.txt").write_text("mine")
+    again = ("flutter", wing, "--plot", tmp_path / "p")
+    assert invoke(*again).exit_code == 2
+    old = plot.stat().st_mtime_ns
+    res = invoke(*again, "--force")
+    assert res.exit_code == 0, res.output
+    assert plot.stat().st_mtime_ns >= old and plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(p.name for p in (tmp_path / "p").iterdir()) == ["mine.txt", plot.name]
 
 
 def _table_rows(text: str) -> list[int]:

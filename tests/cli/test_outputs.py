@@ -63,6 +63,47 @@ def test_out_in_a_read_only_folder(tmp_path, monkeypatch):
         ro.chmod(0o755)
 
 
+def _plot_files(tmp_path):
+    """Every command with a plot folder and a file it writes there."""
+    ctl = tmp_path / "c.h5"
+    ctl.write_text("not read: the plot folder is refused first")
+    return [(["flutter", MISSING], "vg_sc1_2modes_loop1.png"),
+            (["flutter", MISSING], "kg_sc2_5modes_loop1.png"),
+            (["aero", MISSING], "aero_mesh.png"),
+            (["xdia"], "xdia_backward_mode5.png"),
+            (["xdia", "--config", "forward"], "xdia_forward_automac_sensors.png"),
+            (["sim", "run", "xdia", "--speed", "40", "--out", tmp_path / "r.nc"], "psd.png"),
+            (["control", "analyze", "xdia", "--controller", ctl, "--speeds", "40,42"],
+             "margins.png")]
+
+
+def test_existing_plot_files_are_refused_before_any_work(tmp_path):
+    # nothing the user owns is overwritten without --force: a plot folder holding a file the
+    # command writes (for flutter: any V-g / k-g file, their names follow the deck) is refused
+    for args, name in _plot_files(tmp_path):
+        d = tmp_path / "plots"
+        d.mkdir(exist_ok=True)
+        (d / name).write_text("old")
+        one_line_error(invoke(*args, "--plot", d), "exists; use --force to overwrite it")
+        assert (d / name).read_text() == "old"
+        (d / name).unlink()
+
+
+def test_check_plot_files_patterns_and_force(tmp_path):
+    from flutterlab.io.results import OutputExistsError, check_plot_files
+
+    assert check_plot_files(tmp_path / "new", ("vg_*.png",)) == tmp_path / "new"
+    (tmp_path / "notes.png").write_text("mine")
+    (tmp_path / "vg_sub").mkdir()            # a folder is not a plot file
+    assert check_plot_files(tmp_path, ("vg_*.png", "aero_mesh.png")) == tmp_path
+    (tmp_path / "vg_sc2_loop1.png").write_text("old")
+    (tmp_path / "vg_sc1_loop1.png").write_text("old")
+    with pytest.raises(OutputExistsError) as info:
+        check_plot_files(tmp_path, ("aero_mesh.png", "vg_*.png"))
+    assert info.value.path == tmp_path / "vg_sc1_loop1.png"     # the first, sorted
+    assert check_plot_files(tmp_path, ("vg_*.png",), force=True) == tmp_path
+
+
 @pytest.mark.parametrize("args", PLOT_COMMANDS)
 def test_plot_at_an_existing_file(tmp_path, args):
     f = tmp_path / "plots"

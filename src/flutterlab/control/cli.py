@@ -411,6 +411,10 @@ def format_analysis(doc: dict) -> str:
     return "\n".join(lines)
 
 
+#: the plot files of ``control analyze --plot``
+ANALYZE_PLOTS = ("vg_closed_loop.png", "margins.png")
+
+
 def _plots(plot: Path, fam, feedback, v, doc) -> list[Path]:
     import matplotlib
 
@@ -418,6 +422,7 @@ def _plots(plot: Path, fam, feedback, v, doc) -> list[Path]:
     import matplotlib.pyplot as plt
 
     from flutterlab.control.closed_loop import closed_loop_sweep
+    from flutterlab.io.results import save_png
 
     plot.mkdir(parents=True, exist_ok=True)
     ol, cl = fam.sweep(v), closed_loop_sweep(fam, feedback, v)
@@ -439,8 +444,8 @@ def _plots(plot: Path, fam, feedback, v, doc) -> list[Path]:
     ag.set_title(f"{doc['name']}: open vs closed loop (roots above {fmin:.3g} Hz, "
                  "zeta < 0.5)")
     ag.legend(loc="upper left")
-    paths = [plot / "vg_closed_loop.png"]
-    fig.savefig(paths[-1], dpi=120, bbox_inches="tight")
+    paths = [plot / ANALYZE_PLOTS[0]]
+    save_png(fig, paths[-1], bbox_inches="tight")
     plt.close(fig)
     fig, (ag, ap) = plt.subplots(2, 1, sharex=True, figsize=(7, 6))
     for i, loop in enumerate(sorted({m["loop"] for m in doc["margins"]})):
@@ -454,8 +459,8 @@ def _plots(plot: Path, fam, feedback, v, doc) -> list[Path]:
     ap.set_ylabel("|phase margin| (deg)")
     ap.set_xlabel("velocity (m/s)")
     ag.legend()
-    paths.append(plot / "margins.png")
-    fig.savefig(paths[-1], dpi=120, bbox_inches="tight")
+    paths.append(plot / ANALYZE_PLOTS[1])
+    save_png(fig, paths[-1], bbox_inches="tight")
     plt.close(fig)
     return paths
 
@@ -639,6 +644,7 @@ def _analyze(
     plot: Annotated[Path | None, typer.Option(
         "--plot", metavar="DIR",
         help="write V-g/V-f (open vs closed) and margin plots into DIR")] = None,
+    force: Annotated[bool, typer.Option("--force", help="overwrite the plot files")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="print JSON")] = False,
     search_to: Annotated[float | None, typer.Option(
         "--search-to", callback=positive_finite,
@@ -654,11 +660,11 @@ def _analyze(
 ) -> None:
     """Closed loop of a saved controller: flutter points, margins, robustness."""
     from flutterlab.io.inputs import check_input_file
-    from flutterlab.io.results import check_output_path
+    from flutterlab.io.results import check_plot_files
 
     check_input_file(controller, "controller file")
     if plot is not None:
-        check_output_path(plot, kind="dir")
+        check_plot_files(plot, ANALYZE_PLOTS, force)
     if search_to is not None and search_to < speeds[-1]:
         raise typer.BadParameter(f"must be at least the last speed {speeds[-1]:g}",
                                  param_hint="--search-to")

@@ -64,18 +64,12 @@ def _names_option(value: str | None):
 
 def _plot_paths(folder: Path | None, names, force: bool) -> list[Path]:
     """Check the plot folder and files before any work (no file is written here)."""
-    from flutterlab.io.results import check_output_path
+    from flutterlab.io.results import check_plot_files
 
     if folder is None:
         return []
-    check_output_path(folder, kind="dir")
-    paths = [Path(folder) / n for n in names]
-    for p in paths:
-        if p.exists() and not force:
-            from flutterlab.io.results import OutputExistsError
-
-            raise OutputExistsError(p)
-    return paths
+    folder = check_plot_files(folder, names, force)
+    return [folder / n for n in names]
 
 
 def _figure(size):
@@ -88,11 +82,9 @@ def _figure(size):
 
 
 def _save(fig, path: Path, force: bool) -> Path:
-    from flutterlab.io.results import atomic_write
+    from flutterlab.io.results import save_png
 
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    return atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=120, format="png"),
-                        force=force)
+    return save_png(fig, path, force=force)
 
 
 def _channels(ts, inp: str, out: str):

@@ -125,6 +125,35 @@ def atomic_write(path: str | os.PathLike, writer: Callable[[str], None], *,
     return path
 
 
+def check_plot_files(folder: str | os.PathLike, patterns, force: bool = False) -> Path:
+    """Refuse a plot folder before any work: it must be writable (:func:`check_output_path`,
+    ``kind="dir"``) and, unless ``force``, hold no file the command would write (``patterns``:
+    its file names or glob patterns, e.g. ``"vg_*.png"`` where the names depend on the run).
+
+    Raises
+    ------
+    OutputExistsError
+        The first existing file (sorted) a pattern matches, ``force`` being False.
+    """
+    folder = check_output_path(folder, kind="dir")
+    if not force and folder.is_dir():
+        existing = sorted(p for pat in patterns for p in folder.glob(pat) if p.is_file())
+        if existing:
+            raise OutputExistsError(existing[0])
+    return folder
+
+
+def save_png(fig, path: str | os.PathLike, *, force: bool = True, **savefig) -> Path:
+    """``fig.savefig`` as PNG (120 dpi unless given), written atomically
+    (:func:`atomic_write`), the folder created if missing.  ``force`` (default True: the caller
+    named the file, as with ``savefig``; the commands check their plot files before any work,
+    :func:`check_plot_files`)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    savefig = {"dpi": 120, **savefig, "format": "png"}
+    return atomic_write(path, lambda tmp: fig.savefig(tmp, **savefig), force=force)
+
+
 #: the arrays of :class:`~flutterlab.fem.Modes` stored in (and rebuilt from) the /modes group
 _MODE_ARRAYS = ("eigenvalues", "phi_g", "generalized_mass", "generalized_stiffness",
                 "all_eigenvalues", "dof_point", "dof_comp", "grid_ids", "grid_xyz", "grid_T")

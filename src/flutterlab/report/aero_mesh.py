@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
@@ -123,9 +121,9 @@ def plot_aero_mesh(aero, modes, mode: int = 1, scale: float | None = None, path=
     ax.set_title(title, fontsize=10)
     fig.legend(handles=handles, loc="outside lower center", ncol=2, fontsize=8, frameon=False)
     if path is not None:
-        p = Path(path)
-        p.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(p, dpi=120)
+        from flutterlab.io.results import save_png
+
+        save_png(fig, path)
     return fig
 
 

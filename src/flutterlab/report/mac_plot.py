@@ -5,8 +5,6 @@ bar chart.  Rows are the first shape set (GVT for a cross-MAC), columns the seco
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
@@ -107,7 +105,7 @@ def plot_mac(mac, row_labels=None, col_labels=None, *, kind: str = "matrix",
     if title:
         ax.set_title(title)
     if path is not None:
-        p = Path(path)
-        p.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(p, dpi=120)
+        from flutterlab.io.results import save_png
+
+        save_png(fig, path)
     return fig

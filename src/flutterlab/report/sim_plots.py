@@ -102,6 +102,10 @@ def plot_psd(rec, sensors=None, *, f_max: float = 20.0):
     return fig
 
 
+#: the files :func:`plot_record` writes
+RECORD_PLOTS = ("time_histories.png", "psd.png")
+
+
 def plot_record(rec, folder, *, force: bool = False) -> list[Path]:
     """Write ``time_histories.png`` and ``psd.png`` of a record into ``folder``.
 
@@ -110,16 +114,12 @@ def plot_record(rec, folder, *, force: bool = False) -> list[Path]:
     OutputExistsError
         A plot file exists and ``force`` is False (checked before anything is drawn).
     """
-    from flutterlab.io.results import atomic_write, check_output_path
+    from flutterlab.io.results import check_plot_files, save_png
 
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    paths = [folder / "time_histories.png", folder / "psd.png"]
-    for p in paths:
-        check_output_path(p, force)
+    folder = check_plot_files(folder, RECORD_PLOTS, force)
+    paths = [folder / n for n in RECORD_PLOTS]
     for p, fig in zip(paths, (plot_time_histories(rec), plot_psd(rec)), strict=True):
-        atomic_write(p, lambda tmp, fig=fig: fig.savefig(tmp, dpi=120, format="png"),
-                     force=force)
+        save_png(fig, p, force=force)
     return paths
 
 

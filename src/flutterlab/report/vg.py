@@ -19,8 +19,6 @@ path; a loop whose velocity is strictly monotonic is drawn against velocity.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
@@ -140,10 +138,10 @@ def _legend(fig: Figure, handles: list, title: str | None = None) -> None:
 
 def _save(fig: Figure, path) -> None:
     if path is not None:
-        p = Path(path)
-        p.parent.mkdir(parents=True, exist_ok=True)
+        from flutterlab.io.results import save_png
+
         FigureCanvasAgg(fig)
-        fig.savefig(p, dpi=120)
+        save_png(fig, path)
 
 
 def _new_figure(size) -> Figure:

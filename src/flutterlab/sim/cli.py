@@ -286,7 +286,7 @@ def _run(
 ) -> None:
     """Simulate one wind-tunnel test and write its record."""
     from flutterlab.io.inputs import check_input_file
-    from flutterlab.io.results import check_output_path
+    from flutterlab.io.results import check_output_path, check_plot_files
 
     if controller is not None:
         check_input_file(controller, "controller file")
@@ -295,7 +295,9 @@ def _run(
         out = Path(f"xdia_{tag}_v{speed:g}.nc")
     check_output_path(out, force)
     if plot is not None:
-        check_output_path(plot, kind="dir")
+        from flutterlab.report.sim_plots import RECORD_PLOTS
+
+        check_plot_files(plot, RECORD_PLOTS, force)
     if controller_off is not None and controller is None:
         raise typer.BadParameter("needs --controller", param_hint="--controller-off")
     ramp_v = _ramp_option(ramp)
