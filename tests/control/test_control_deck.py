@@ -158,7 +158,7 @@ def test_lqg_on_a_deck_design_and_analyze(decks, lqg, monkeypatch):
     assert d["surfaces"] == ["AILL", "AILR"] and d["sensors"] == [2901, 2902, 22, 23]
     assert d["inputs"] == ["grid2901_acc", "grid2902_acc", "grid22_acc", "grid23_acc"]
     assert d["outputs"] == ["u_delta_c_AILL", "u_delta_c_AILR"]
-    assert d["order"] == 24 and d["weights"]["QN"] == "1000 I (rad^2 s)"
+    assert d["order"] == 30 and d["weights"]["QN"] == "1000 I (rad^2 s)"     # DECK_LQG_ORDER
     assert [c["velocity"] for c in d["design_speed_stability"]] == [45.0]
     assert d["design_speed_stability"][0]["max_real"] < 0          # closed loop stable at 45
     monkeypatch.setattr(control_cli, "_deck_family", _cached_family)

@@ -322,3 +322,29 @@ def test_gvt_damping_table_is_table_3_4(backward):
     assert z[np.flatnonzero(f == 2.58)[0]] == pytest.approx(0.0023)   # table 3.1 mode 2
     assert build_xdia("backward", XdiaParams(structural_damping="none")).subcases[0].sdamp \
         is None
+
+
+@pytest.mark.parametrize("wing", ["stick", "shell"])
+def test_the_model_is_mirror_symmetric(wing):
+    # every left grid (wing, pod, aileron: right id + 1000; tailplane and elevator likewise) is
+    # its right twin mirrored in y, and each mode moves the left hinges (SPOINTs 9002, 9004) as
+    # its mirror image moves the right ones (9001, 9003): the control surfaces are driven at
+    # the same (inboard) end on both sides.  The left ones were once driven at their outboard
+    # end, and every left-aileron response was ~25 % off the right's.  Tolerance: round-off of
+    # the eigenvectors, 1e-7 of the largest hinge rotation of the mode (seen: 4e-9 on the shell
+    # level's ~1e4 DOFs with modes 1 % apart; the old asymmetry was 10-20 %)
+    from flutterlab.fem import solve_modes
+
+    m = build_xdia("backward", XdiaParams(wing_fidelity=wing))
+    right = [g for g in m.grids if 300 <= g < 1000 and g + 1000 in m.grids]
+    assert len(right) > 80
+    for g in right:
+        np.testing.assert_allclose(m.grid_xyz_basic(g + 1000),
+                                   m.grid_xyz_basic(g) * [1.0, -1.0, 1.0], atol=1e-12)
+    modes = solve_modes(m, 20)
+    rows = {p: int(np.flatnonzero(modes.dof_point == p)[0]) for p in (9001, 9002, 9003, 9004)}
+    for j in range(4, 20):
+        h = {p: modes.phi_g[i, j] for p, i in rows.items()}
+        scale = max(abs(v) for v in h.values())
+        for r, left in ((9001, 9002), (9003, 9004)):
+            assert abs(abs(h[r]) - abs(h[left])) <= 1e-7 * scale, (j + 1, h)

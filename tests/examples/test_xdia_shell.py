@@ -267,11 +267,11 @@ def test_shell_flutter_backward_and_forward():
     # PREDICTION (no parameter tuned to it).  Sec. 4.1.3 / 4.2: the plate model flutters with
     # the mass backward at 32.5 m/s (bending and symmetric torsion), none forward; its stick
     # model at 45.5 m/s (sec. 2.4; reference.yaml ``flutter``).  flutterlab (solid clamp,
-    # the surface splines of fig. 4.4): 25.1 m/s at 6.36 Hz (the stick's beam splines: 25.5;
-    # rigid clamp: 23.6), the stick 36.7 m/s; forward none below 58.  The shell level's own
-    # contribution, the stick-to-plate drop, is the document's: 25.1 / 36.7 = 0.68 against
+    # the surface splines of fig. 4.4): 25.4 m/s at 6.36 Hz (the stick's beam splines: 25.9;
+    # rigid clamp: 24.1), the stick 37.2 m/s; forward none below 58.  The shell level's own
+    # contribution, the stick-to-plate drop, is the document's: 25.4 / 37.2 = 0.68 against
     # 32.5 / 45.5 = 0.71 (within 10 %).  The absolute speed inherits the
-    # stick level's offset (36.7 against 45.5 m/s, -19 %: the common mass, pod and aero model),
+    # stick level's offset (37.2 against 45.5 m/s, -18 %: the common mass, pod and aero model),
     # hence the 25 % band on it.
     from flutterlab.flutter.sol145 import run_sol145
 

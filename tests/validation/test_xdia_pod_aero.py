@@ -23,9 +23,9 @@ def test_pod_bodies_lower_the_backward_flutter_onset(backward):
     pod = backward["pod_aero"]
     assert pod["state"] == "on"
     assert pod["flutter_with_pod_mps"] < pod["flutter_without_pod_mps"]
-    # a real effect, not round-off: the nominal model moves 36.7 -> 33.1 m/s with NASTRAN's
-    # interference elements (-9.8 %; flutterlab's tube 32.3 m/s; the slender bodies alone:
-    # 34.9 m/s, -4.8 %)
+    # a real effect, not round-off: the nominal model moves 37.2 -> 33.4 m/s with NASTRAN's
+    # interference elements (-10 %; before the control surfaces' symmetry fix 36.7 -> 33.1,
+    # flutterlab's tube 32.3 m/s, the slender bodies alone 34.9 m/s, -4.8 %)
     assert pod["change_pct"] < -5.0
 
 

@@ -113,7 +113,7 @@ def test_flutter_backward_only(onsets):
 
 @pytest.mark.slow       # shares the onsets fixture
 @pytest.mark.xfail(strict=True, reason="issue 17 target not reached on the shell level: the "
-                   "predicted onset is 36.4 m/s at 6.78 Hz (-12.4 % / +12.9 %), 33.1 m/s with "
+                   "predicted onset is 36.8 m/s at 6.77 Hz (-11.3 % / +12.8 %), 33.4 m/s with "
                    "the pods' aerodynamics; the document's run 1 predicted 42 m/s")
 def test_predicted_flutter_within_5_percent_and_8_percent(onsets):
     c = onsets["backward"]

@@ -113,7 +113,7 @@ def test_updated_forward_no_flutter_below_50(updated):
 def test_study_objective_at_the_shipped_design():
     """The study file builds its problem (pairing the targets with the start model's modes 5, 6,
     7) and, evaluated at the shipped design, gives the shipped model's figures and an objective
-    47x below the start's (1.642e-2 -> 3.516e-4 when the study was run: 11 SLSQP iterations,
+    38x below the start's (1.400e-2 -> 3.723e-4 when the study was run: 12 SLSQP iterations,
     about 6 minutes, too long for the test suite)."""
     from flutterlab.update.study import build_problem
 
@@ -124,8 +124,8 @@ def test_study_objective_at_the_shipped_design():
     design = dict(load_design(data_path(UPDATED_DESIGN)).variables)
     x = np.array([design[n] for n in problem.space.free])
     ev = problem.evaluate(x)
-    assert start.objective == pytest.approx(1.642e-2, rel=1e-3)
-    assert ev.objective == pytest.approx(3.516e-4, rel=1e-2)
+    assert start.objective == pytest.approx(1.400e-2, rel=1e-3)
+    assert ev.objective == pytest.approx(3.723e-4, rel=1e-2)
     assert np.all(ev.tracking_mac > 0.95) and not ev.warnings
     np.testing.assert_allclose(ev.frequencies_hz, [5.20, 7.65, 7.65], rtol=0.02)
     assert ev.flutter_speed == pytest.approx(41.5, rel=0.03)

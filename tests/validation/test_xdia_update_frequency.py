@@ -13,7 +13,7 @@ Which reference numbers are targets here:
 * PREDICTIONS (in no objective): the backward flutter speed against the tunnel's 41.5 m/s (sec.
   3.1.2), tolerance 5 % (the issue's); its frequency against the tunnel's single merged peak
   near 6 Hz (sec. 7.2.1, fig. 7.2), the issue's 8 % is NOT reached (the model flutters at
-  6.88 Hz: the bending and the torsion do not merge) and is kept as a strict xfail; the forward
+  6.87 Hz: the bending and the torsion do not merge) and is kept as a strict xfail; the forward
   configuration's frequencies (GVT table 3.3) and its absence of flutter below 50 m/s (tested to
   40 m/s, table 3.5).
 """
@@ -111,10 +111,10 @@ def test_predicted_backward_flutter_speed_within_5_percent(backward, ref):
 
 @pytest.mark.slow       # shares the backward fixture
 @pytest.mark.xfail(strict=True, reason="issue 17 target not reached: the model's flutter "
-                   "frequency is 6.88 Hz (+14.7 %), the bending (5.2 Hz) and the symmetric "
+                   "frequency is 6.87 Hz (+14.5 %), the bending (5.2 Hz) and the symmetric "
                    "torsion do not merge; the pods' aerodynamics (--pod-aero on, NASTRAN's "
-                   "interference elements) leaves it at 6.86 Hz, the shell level's design at "
-                   "6.78 Hz, and every estimate scanned (elastic axis, sector CG, the slide's "
+                   "interference elements) leaves it at 6.85 Hz, the shell level's design at "
+                   "6.77 Hz, and every estimate scanned (elastic axis, sector CG, the slide's "
                    "centre, pod bolts and inertia, planform) trades onset speed for "
                    "frequency: 6.78-7.00 Hz at onsets of 40-43 m/s (docs/validation.md)")
 def test_predicted_flutter_frequency_within_8_percent_of_6_hz(backward):

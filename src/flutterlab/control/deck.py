@@ -87,9 +87,12 @@ DECK_QUANTITIES = {"lqg": ("acceleration",), "sof": ("acceleration", "velocity")
 DECK_SOF_R = 1.0
 #: SOF initial-state covariance floor on every state.
 DECK_SOF_X0_FLOOR = 1e-3
-#: LQG weights (module docstring) and the order of its reduced design plant.
+#: LQG weights (module docstring) and the order of its reduced design plant: 30 states (on the
+#: X-DIA deck, 188 states, balanced truncation to 24 had an H-inf error bound of 1.37 and its
+#: LQG45 did not stabilize the full plant at 45 m/s; 30: bound 0.45, closed-loop flutter 46.4
+#: against the open loop's 41.7 m/s)
 DECK_LQG_R, DECK_LQG_QN, DECK_LQG_RN = 1.0, 1000.0, 1.0
-DECK_LQG_ORDER = 24
+DECK_LQG_ORDER = 30
 
 
 def sensor_name(grid: int) -> str:

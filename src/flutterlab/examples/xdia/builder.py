@@ -80,14 +80,14 @@ Nominal behaviour (flutterlab, this version; document figures in brackets)
 Mass 59.42 kg and CG (-0.779, 0, 0.077) m exactly [table 4.4, fig. 4.7]; Iyy 61.90, Ixz -0.63
 exactly, carried by the fuselage's masses, Ixx 3.8 and Izz 64.8 kg m^2 [14.52, 73.09; see
 ``match_inertia``].  Backward: rigid 0.307 / 1.185 / 2.454 / 3.345 Hz [0.307 / 1.209 / 2.497 /
-3.348], first bending 5.188 [5.196], torsions 7.228 (anti-symmetric) / 7.570 (symmetric) [7.334
+3.348], first bending 5.189 [5.196], torsions 7.231 (anti-symmetric) / 7.572 (symmetric) [7.334
 / 7.472], tail 8.04 / 8.68 / 9.02 [8.079 / 8.793 / 8.938], fuselage bending 12.86 [GVT 12.49];
-forward: 5.315, 7.291 / 7.326 Hz [5.225, 7.107 / 7.136].  Flutter (PK, sea level, GVT damping):
-backward 36.7 m/s at 6.6 Hz, the symmetric torsion coalescing with the bending (anti-symmetric
-branch 56.4 m/s) [stick 45.5, wind tunnel 41.5 m/s]; 32.4 m/s without structural damping;
-forward none up to 60 m/s [none].  Shell level (``wing_fidelity="shell"``): 5.488 / 6.697 /
-7.009 Hz [table 4.5: 5.589 / 6.851 / 6.867, the section tuned to them], flutter 25.1 m/s with
-the surface splines of fig. 4.4, 25.5 with the stick's beam splines [plate model 32.5].
+forward: 5.314, 7.295 / 7.330 Hz [5.225, 7.107 / 7.136].  Flutter (PK, sea level, GVT damping):
+backward 37.2 m/s at 6.6 Hz, the symmetric torsion coalescing with the bending (anti-symmetric
+branch 56.6 m/s) [stick 45.5, wind tunnel 41.5 m/s]; 33.0 m/s without structural damping;
+forward none up to 60 m/s [none].  Shell level (``wing_fidelity="shell"``): 5.489 / 6.700 /
+7.011 Hz [table 4.5: 5.589 / 6.851 / 6.867, the section tuned to them], flutter 25.4 m/s with
+the surface splines of fig. 4.4, 25.9 with the stick's beam splines [plate model 32.5].
 
 Minor modelling constants (estimates, in the code): sector thickness 0.08 c in the sector
 inertia; the aileron actuator 0.02 m inboard of the aileron at 10 % chord behind the spar; the
@@ -1344,11 +1344,14 @@ def _wing_masses(model: Model, ids: _Ids, p: XdiaParams, s: _Side) -> None:
 
 def _control_surface(model: Model, ids: _Ids, *, cid: int, gid: int, spoint: int,
                      hinge_a, hinge_b, te_a, te_b, parent_a: int, parent_b: int, mass: float,
-                     cg_fraction: float, stiffness: float) -> list[int]:
+                     cg_fraction: float, stiffness: float, y_axis=None) -> list[int]:
     """Control surface of sec. 2.2.4 (fig. 2.17, table 2.1).
 
-    Hinge frame ``cid``: origin at ``hinge_a``, y from ``hinge_a`` to ``hinge_b``, x towards
-    the trailing edge.  Grids (CD = cid): ``gid``/``gid+1`` on the structure at the hinge ends
+    Hinge frame ``cid``: origin at ``hinge_a``, y along the hinge (``y_axis``, default from
+    ``hinge_a`` to ``hinge_b``; positive rotation about it = trailing edge down when y points
+    to the right of the stream), x towards the trailing edge.  ``hinge_a`` is the driven end:
+    the hinge (Tx, Ty, Tz) and the relative rotation the actuator holds are there, so a mirrored
+    surface is driven at its mirrored end.  Grids (CD = cid): ``gid``/``gid+1`` on the structure at the hinge ends
     (RBE2 on ``parent_a``/``parent_b``), ``gid+2``/``gid+3`` their coincident twins on the
     surface; ``gid+4`` the surface CG, ``gid+5``/``gid+6`` its trailing edge (spline grids).
     The surface is rigid (RBE2 from ``gid+2``).  MPC: the hinge end ties Tx, Ty, Tz, the
@@ -1357,8 +1360,10 @@ def _control_surface(model: Model, ids: _Ids, *, cid: int, gid: int, spoint: int
     Returns the spline grids of the surface (hinge twins and trailing edge).
     """
     ha, hb = np.asarray(hinge_a, float), np.asarray(hinge_b, float)
-    L = float(np.linalg.norm(hb - ha))
-    frame = _frame(cid, ha, hb - ha, (1.0, 0.0, 0.0))
+    y = hb - ha if y_axis is None else np.asarray(y_axis, float)
+    # d: the sleeve end's coordinate along the frame's y (-L where y points from b to a)
+    L = float(np.linalg.norm(hb - ha)) * float(np.sign(np.dot(hb - ha, y)))
+    frame = _frame(cid, ha, y, (1.0, 0.0, 0.0))
     model.add_coord(frame)
     wa, wb, sa, sb, gm, ta, tb = range(gid, gid + 7)
     for g, xyz in ((wa, ha), (wb, hb), (sa, ha), (sb, hb)):
@@ -1372,12 +1377,13 @@ def _control_surface(model: Model, ids: _Ids, *, cid: int, gid: int, spoint: int
     _rbe2(model, ids, parent_b, [wb])
     _rbe2(model, ids, sa, [sb, gm, ta, tb])
     chord = 0.5 * (np.linalg.norm(te_a - ha) + np.linalg.norm(te_b - hb))
-    _conm2(model, ids, gm, mass, inertia=_block_inertia(mass, 0.6 * chord, L, 0.15 * chord))
+    _conm2(model, ids, gm, mass, inertia=_block_inertia(mass, 0.6 * chord, abs(L),
+                                                        0.15 * chord))
     model.add_spoint(spoint)
     for c in (1, 2, 3):                                       # hinge: Tx, Ty, Tz
         model.add_mpc(Mpc(MPC_SID, [(sa, c, 1.0), (wa, c, -1.0)]))
     # sleeve: Tx, Tz of the surface at the far end equal the structure's.  With the rigid
-    # surface, u(sb) = u(sa) + theta(sa) x (L e_y): Tx(sb) = Tx(sa) - L R3(sa),
+    # surface, u(sb) = u(sa) + theta(sa) x (L e_y) (L signed): Tx(sb) = Tx(sa) - L R3(sa),
     # Tz(sb) = Tz(sa) + L R1(sa); Tx(sa) = Tx(wa) and Tz(sa) = Tz(wa) by the hinge equations
     model.add_mpc(Mpc(MPC_SID, [(sa, 6, L), (wa, 1, -1.0), (wb, 1, 1.0)]))
     model.add_mpc(Mpc(MPC_SID, [(sa, 4, L), (wa, 3, 1.0), (wb, 3, -1.0)]))
@@ -1393,13 +1399,15 @@ def _aileron(model: Model, ids: _Ids, p: XdiaParams, s: _Side, base: int, cid: i
     e0 = r + p.aileron_span[0] * (b - r)
     e1 = r + p.aileron_span[1] * (b - r)
     hinge = 1.0 - p.aileron_chord_fraction
-    # frame y along +y basic on both sides: positive rotation = trailing edge down
-    ea, eb = (e0, e1) if s.side > 0 else (e1, e0)
+    # driven (hinge) end inboard on both wings, where the actuator is (the harmonic drive
+    # ahead of the aileron's inboard end, sec. 2.1.3); frame y along +y basic on both sides:
+    # positive rotation = trailing edge down
+    ha, hb = pf.at(e0, hinge), pf.at(e1, hinge)
     return _control_surface(
-        model, ids, cid=cid, gid=base, spoint=spoint, hinge_a=pf.at(ea, hinge),
-        hinge_b=pf.at(eb, hinge), te_a=pf.at(ea, 1.0), te_b=pf.at(eb, 1.0),
-        parent_a=s.nearest(ea), parent_b=s.nearest(eb), mass=p.aileron_mass,
-        cg_fraction=p.aileron_cg_fraction, stiffness=p.hinge_stiffness)
+        model, ids, cid=cid, gid=base, spoint=spoint, hinge_a=ha, hinge_b=hb,
+        te_a=pf.at(e0, 1.0), te_b=pf.at(e1, 1.0), parent_a=s.nearest(e0),
+        parent_b=s.nearest(e1), mass=p.aileron_mass, cg_fraction=p.aileron_cg_fraction,
+        stiffness=p.hinge_stiffness, y_axis=s.side * (hb - ha))
 
 
 def _pod(model: Model, ids: _Ids, p: XdiaParams, s: _Side, base: int, config: str) -> None:
@@ -1685,13 +1693,14 @@ def _tail(model: Model, ids: _Ids, p: XdiaParams, am: AeroModel, fus_grid_at, sp
             model.add_grid(b, pf.at(e, hh))
             _rbe2(model, ids, g, [a, b])
             spl += [a, b]
-        ea, eb = (0.0, p.ht_semi_span) if side > 0 else (p.ht_semi_span, 0.0)
-        ga, gb = (gids[0], gids[-1]) if side > 0 else (gids[-1], gids[0])
+        # driven end at the root on both sides (one linear actuator moves both elevators,
+        # sec. 2.1.3), frame y along +y basic: positive rotation = trailing edge down
+        ha, hb = pf.at(0.0, hh), pf.at(p.ht_semi_span, hh)
         el = _control_surface(
-            model, ids, cid=ecid, gid=egid, spoint=spt, hinge_a=pf.at(ea, hh),
-            hinge_b=pf.at(eb, hh), te_a=pf.at(ea, 1.0), te_b=pf.at(eb, 1.0), parent_a=ga,
-            parent_b=gb, mass=p.elevator_mass, cg_fraction=p.aileron_cg_fraction,
-            stiffness=p.hinge_stiffness)
+            model, ids, cid=ecid, gid=egid, spoint=spt, hinge_a=ha, hinge_b=hb,
+            te_a=pf.at(0.0, 1.0), te_b=pf.at(p.ht_semi_span, 1.0), parent_a=gids[0],
+            parent_b=gids[-1], mass=p.elevator_mass, cg_fraction=p.aileron_cg_fraction,
+            stiffness=p.hinge_stiffness, y_axis=side * (hb - ha))
         # aero: fixed part and elevator, point 1 inboard (right) / outboard (left)
         nhs, nhc = p.ht_boxes
         e1, e2 = (0.0, p.ht_semi_span) if side > 0 else (p.ht_semi_span, 0.0)

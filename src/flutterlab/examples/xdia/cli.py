@@ -259,15 +259,19 @@ def _in_wind_rows(doc: dict, info) -> list[dict]:
     points = doc["subcases"][0]["points"] if doc["subcases"] else []
     basis = ("in no objective (the update's flutter speed was)" if info is not None
              and info.flutter_is_target else "in no objective, tuned to nothing")
+    c = first_onset(doc.get("crossings", []))
     rows = []
     for mode, name, key in ((5, "first bending", "bending_tunnel"),
                             (7, "symmetric torsion", "torsion_tunnel")):
         for v, f_tunnel in zip(peaks["speeds_mps"], peaks[key], strict=True):
             f = [p["frequency_hz"] for p in points
                  if p["mode"] == mode and abs(p["velocity"] - v) < 1e-9]
+            why = basis
+            if c is not None and v > c["velocity"]:
+                why += f"; past the model's flutter onset ({c['velocity']:.1f} m/s)"
             rows.append(_row(f"mode {mode} {name} at {v:g} m/s (PK)",
                              float(f[0]) if f else None, float(f_tunnel), "Hz", "prediction",
-                             basis if f else f"{v:g} m/s is not a velocity of the sweep",
+                             why if f else f"{v:g} m/s is not a velocity of the sweep",
                              "wind tunnel chirp peak, mass backward, fig. 7.8"))
     return rows
 

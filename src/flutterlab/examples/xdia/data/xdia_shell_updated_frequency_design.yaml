@@ -2,7 +2,7 @@ flutterlab_design: 1
 source_model: flutterlab.examples.xdia (backward)
 converged: true
 variables:
-  t_upper_web: 0.0027641561521801012
+  t_upper_web: 0.0027590379603318863
   t_vertical_webs: 0.0045
   t_side_flanges: 0.0027
 fields:
@@ -10,12 +10,12 @@ fields:
   id: 5
   field: T
   initial: 0.0032
-  value: 0.0027641561521801012
+  value: 0.0027590379603318863
 - card: PSHELL
   id: 15
   field: T
   initial: 0.0032
-  value: 0.0027641561521801012
+  value: 0.0027590379603318863
 - card: PSHELL
   id: 6
   field: T
@@ -40,6 +40,6 @@ fields:
   id: 1
   field: RHO
   initial: 2717.0
-  value: 2627.7124638332702
+  value: 2628.8851441262755
 notes:
 - Optimization terminated successfully
