@@ -1350,9 +1350,9 @@ def _control_surface(model: Model, ids: _Ids, *, cid: int, gid: int, spoint: int
     Hinge frame ``cid``: origin at ``hinge_a``, y along the hinge (``y_axis``, default from
     ``hinge_a`` to ``hinge_b``; positive rotation about it = trailing edge down when y points
     to the right of the stream), x towards the trailing edge.  ``hinge_a`` is the driven end:
-    the hinge (Tx, Ty, Tz) and the relative rotation the actuator holds are there, so a mirrored
-    surface is driven at its mirrored end.  Grids (CD = cid): ``gid``/``gid+1`` on the structure at the hinge ends
-    (RBE2 on ``parent_a``/``parent_b``), ``gid+2``/``gid+3`` their coincident twins on the
+    the hinge (Tx, Ty, Tz) and the relative rotation the actuator holds are there, so a
+    mirrored surface is driven at its mirrored end.  Grids (CD = cid): ``gid``/``gid+1`` on
+    the structure at the hinge ends (RBE2 on ``parent_a``/``parent_b``), ``gid+2``/``gid+3`` their coincident twins on the
     surface; ``gid+4`` the surface CG, ``gid+5``/``gid+6`` its trailing edge (spline grids).
     The surface is rigid (RBE2 from ``gid+2``).  MPC: the hinge end ties Tx, Ty, Tz, the
     sleeve end Tx, Tz (table 2.1); SPOINT ``spoint`` = the relative rotation about the hinge
