@@ -475,12 +475,12 @@ def xdia(config: str = typer.Option("backward", "--config", metavar="backward|fo
          ) -> None:
     """The built-in X-DIA model: modes, mass/CG/inertia, flutter points 10-60 m/s, and which
     numbers are predictions and which were calibrated."""
-    from flutterlab.examples.xdia.cli import xdia_command
+    from flutterlab.examples.xdia.cli import plot_files, xdia_command
 
     if design is not None and not updated:
         raise typer.BadParameter(f"{design!r} names an updated design: give --updated {design}",
                                  param_hint="'[frequency|flutter]'")
-    _check_outputs(force, plot=plot, plot_files=(f"xdia_{config}_*.png",))
+    _check_outputs(force, plot=plot, plot_files=plot_files(config))
     xdia_command(config, design or updated, as_json, plot, wing=wing, pod_aero=pod_aero)
 
 

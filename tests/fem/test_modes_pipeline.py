@@ -211,6 +211,10 @@ def test_free_free_solid_has_six_rigid_modes(ps):
 
 
 def test_free_free_solid_same_with_ps_or_autospc():
+    # the same a-set (the grid rotations out either way), the same Kaa / Maa: the frequencies
+    # differ by the eigensolver's round-off only, eps * lambda_max / lambda (lambda_max /
+    # lambda_7 ~ (c / h = 50 kHz / 255 Hz)^2 ~ 4e4 on this mesh: ~1e-11 relative); 1e-9 leaves
+    # two decades
     a = solve_modes(solid_bar(ps="456"), 12).freq_hz[6:]
     b = solve_modes(solid_bar(), 12).freq_hz[6:]
     np.testing.assert_allclose(a, b, rtol=1e-9)

@@ -25,14 +25,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from flutterlab.examples.xdia import XdiaParams, build_xdia, data_path
+from flutterlab.examples.xdia import XdiaParams, build_xdia
 from flutterlab.examples.xdia.updated import (
     SHELL_FREQUENCY_DESIGN,
     SHELL_FREQUENCY_STUDY,
     build_updated,
 )
 from flutterlab.fem import assemble, mass_properties, solve_modes
-from flutterlab.update import load_design, load_study
+
+from ._xdia_studies import frequency_only_study
 
 SHELL = XdiaParams(wing_fidelity="shell")
 
@@ -53,18 +54,11 @@ def test_study_is_the_documents_first_run():
     # table 4.8: the three wall thicknesses of the omega spar, each on the spar's PSHELL and on
     # its part inside the clamp's insert; sec. 4.3.3: a density law keeping the spar's mass; the
     # GVT frequencies only
-    study = load_study(data_path(SHELL_FREQUENCY_STUDY))
-    design = load_design(data_path(SHELL_FREQUENCY_DESIGN))
-    assert study.flutter is None and design.converged
-    assert study.output.design == data_path(SHELL_FREQUENCY_DESIGN)
-    assert [t.mode for t in study.targets] == [5, 6, 7]
+    study, _ = frequency_only_study(SHELL_FREQUENCY_STUDY, SHELL_FREQUENCY_DESIGN)
     assert [t.frequency_hz for t in study.targets] == pytest.approx([5.20, 7.43, 7.89])
     assert {v.name: sorted(t.id for t in v.targets) for v in study.variables} == {
         "t_upper_web": [5, 15], "t_vertical_webs": [6, 16], "t_side_flanges": [7, 17]}
     assert [(law.material, law.form) for law in study.laws] == [(1, "exact")]
-    values = dict(design.variables)
-    for v in study.variables:
-        assert v.lower <= values[v.name] <= v.upper
 
 
 def test_mass_kept_by_the_density_law(updated):

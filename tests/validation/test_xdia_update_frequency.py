@@ -24,7 +24,7 @@ import numpy as np
 import pytest
 import yaml
 
-from flutterlab.examples.xdia import build_xdia, data_path
+from flutterlab.examples.xdia import build_xdia
 from flutterlab.examples.xdia.cli import xdia_report
 from flutterlab.examples.xdia.updated import (
     FREQUENCY_DESIGN,
@@ -33,7 +33,8 @@ from flutterlab.examples.xdia.updated import (
     update_info,
 )
 from flutterlab.fem import solve_modes
-from flutterlab.update import load_design, load_study
+
+from ._xdia_studies import frequency_only_study
 
 
 @pytest.fixture(scope="module")
@@ -70,15 +71,8 @@ def _paired(model):
 
 
 def test_study_has_no_flutter_term_and_the_design_is_its_converged_result():
-    study = load_study(data_path(FREQUENCY_STUDY))
-    design = load_design(data_path(FREQUENCY_DESIGN))
-    assert study.flutter is None and design.converged
-    assert study.output.design == data_path(FREQUENCY_DESIGN)
-    assert [t.mode for t in study.targets] == [5, 6, 7]
-    values = dict(design.variables)
+    study, values = frequency_only_study(FREQUENCY_STUDY, FREQUENCY_DESIGN)
     assert set(values) == {v.name for v in study.variables} == {"EI_flap", "GJ"}
-    for v in study.variables:
-        assert v.lower <= values[v.name] <= v.upper, v.name
     info = update_info("frequency")
     assert info.flutter_is_target is False
     assert [t["kind"] for t in info.objective] == ["frequency"] * 3

@@ -340,9 +340,9 @@ def _solve_modes(model, nmodes, subcase, method_id, gm, red, strict=False):
     n_rigid = int(zero.sum())
     if n_rigid:
         # a zero root is a rigid-body mode when it is a rigid motion on the DOFs the
-        # constraints leave (T rows not all zero): a DOF held by SPC / PS / AUTOSPC without
+        # constraints leave (all but the s-set): a DOF held by SPC / PS / AUTOSPC without
         # stiffness of its own (a solid's grid rotations on PS 456) stays 0 in a rigid mode
-        free = np.flatnonzero(np.asarray(abs(T).sum(axis=1)).ravel() > 0)
+        free = np.setdiff1d(np.arange(gm.dofmap.ndof), red.s_dofs)
         D = rigid_body_matrix(gm.dofmap, gm.geom, np.zeros(3))[free]
         for j in np.flatnonzero(zero):
             u = phi_g[free, j]

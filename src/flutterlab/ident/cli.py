@@ -32,6 +32,7 @@ import typer
 
 from flutterlab.console import choice, positive_finite
 from flutterlab.errors import FlutterlabError, ModelError
+from flutterlab.io.results import check_plot_files, save_png
 
 __all__ = ["ident_app", "frf_command", "arx_command", "ident_campaign_command"]
 
@@ -64,8 +65,6 @@ def _names_option(value: str | None):
 
 def _plot_paths(folder: Path | None, names, force: bool) -> list[Path]:
     """Check the plot folder and files before any work (no file is written here)."""
-    from flutterlab.io.results import check_plot_files
-
     if folder is None:
         return []
     folder = check_plot_files(folder, names, force)
@@ -79,12 +78,6 @@ def _figure(size):
     fig = Figure(figsize=size, layout="constrained")
     FigureCanvasAgg(fig)
     return fig
-
-
-def _save(fig, path: Path, force: bool) -> Path:
-    from flutterlab.io.results import save_png
-
-    return save_png(fig, path, force=force)
 
 
 def _channels(ts, inp: str, out: str):
@@ -153,7 +146,7 @@ def frf_command(rec: Path, inp: str, out: str, *, estimator: str = "H1",
         a1.legend()
         for a in (a1, a2):
             a.grid(alpha=0.3, which="both")
-        doc["plots"] = [str(_save(fig, paths[0], force))]
+        doc["plots"] = [str(save_png(fig, paths[0], force=force))]
     if as_json:
         echo(json.dumps(doc))
     else:
@@ -253,7 +246,7 @@ def _campaign_plots(ca, paths, force) -> list[str]:
     for a in (a1, a2):
         a.grid(alpha=0.3)
         a.legend(fontsize=8)
-    out.append(str(_save(fig, paths[0], force)))
+    out.append(str(save_png(fig, paths[0], force=force)))
     if ca.margins and len(paths) > 1:
         fig = _figure((8, 6))
         b1, b2 = fig.subplots(2, 1, sharex=True)
@@ -270,7 +263,7 @@ def _campaign_plots(ca, paths, force) -> list[str]:
         for a in (b1, b2):
             a.grid(alpha=0.3)
             a.legend(fontsize=8)
-        out.append(str(_save(fig, paths[1], force)))
+        out.append(str(save_png(fig, paths[1], force=force)))
     return out
 
 

@@ -250,16 +250,15 @@ def gvt_status(mode: int, config: str, wing: str, info) -> tuple[str, str]:
     return "prediction", "EI_flap / GJ tuned on the backward configuration"
 
 
-def _in_wind_rows(doc: dict, info) -> list[dict]:
+def _in_wind_rows(doc: dict, info, onset) -> list[dict]:
     """The PK frequencies of the bending (mode 5) and the symmetric torsion (mode 7, the
     flutter mode) at the tunnel's open-loop sweep speeds against its chirp peaks (fig. 7.8,
     mass backward): predictions; a PK frequency and a response peak agree where the damping is
-    small (a few %)."""
+    small (a few %); ``onset`` the model's first flutter onset (a crossing dict) or None."""
     peaks = doc["reference"]["tunnel_peaks_hz"]
     points = doc["subcases"][0]["points"] if doc["subcases"] else []
     basis = ("in no objective (the update's flutter speed was)" if info is not None
              and info.flutter_is_target else "in no objective, tuned to nothing")
-    c = first_onset(doc.get("crossings", []))
     rows = []
     for mode, name, key in ((5, "first bending", "bending_tunnel"),
                             (7, "symmetric torsion", "torsion_tunnel")):
@@ -267,8 +266,8 @@ def _in_wind_rows(doc: dict, info) -> list[dict]:
             f = [p["frequency_hz"] for p in points
                  if p["mode"] == mode and abs(p["velocity"] - v) < 1e-9]
             why = basis
-            if c is not None and v > c["velocity"]:
-                why += f"; past the model's flutter onset ({c['velocity']:.1f} m/s)"
+            if onset is not None and v > onset["velocity"]:
+                why += f"; past the model's flutter onset ({onset['velocity']:.1f} m/s)"
             rows.append(_row(f"mode {mode} {name} at {v:g} m/s (PK)",
                              float(f[0]) if f else None, float(f_tunnel), "Hz", "prediction",
                              why if f else f"{v:g} m/s is not a velocity of the sweep",
@@ -356,7 +355,7 @@ def comparison_rows(doc: dict, freq_hz, config: str, wing: str, info) -> list[di
                          "Hz", "prediction", "in no objective, tuned to nothing",
                          "wind tunnel, one merged peak near 6 Hz at 41.5 m/s, sec. 7.2.1 / "
                          "fig. 7.2"))
-        rows += _in_wind_rows(doc, info)
+        rows += _in_wind_rows(doc, info, c)
     else:
         below = c is not None and c["velocity"] <= 40.0
         rows.append(_row("flutter below 40 m/s, mass forward",
@@ -388,6 +387,12 @@ def format_comparison(rows: list[dict]) -> str:
                      f"{r['units']:6s} {err:>7s} {r['status']:10s} {r['basis']}; "
                      f"{r['source']}")
     return "\n".join(lines)
+
+
+def plot_files(config: str) -> tuple[str, ...]:
+    """The files :func:`write_plots` writes for ``config`` (glob patterns, checked before any
+    work by :func:`flutterlab.io.results.check_plot_files`)."""
+    return (f"xdia_{config}_*.png",)
 
 
 def write_plots(plot_dir: Path, model: Model, sol, ref: dict, config: str) -> list[Path]:
